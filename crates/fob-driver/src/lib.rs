@@ -1,0 +1,1 @@
+//! Ascension Flock of Birds driver (filled in by its own issue).

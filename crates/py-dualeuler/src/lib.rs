@@ -1,0 +1,14 @@
+//! Python bindings of dualeuler: the compiled module `dualeuler._core`.
+
+use pyo3::prelude::*;
+
+/// The compiled part of the `dualeuler` Python package.
+#[pymodule]
+mod _core {
+    use pyo3::prelude::*;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}
