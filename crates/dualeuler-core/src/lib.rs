@@ -1,2 +1,52 @@
-//! Dual-number kinematics (filled in by its own issue).
+//! # dualeuler-core
+//!
+//! Dual-number kinematics after Ying & Kim, *Use of dual Euler angles to quantify the
+//! three-dimensional joint motion and its application to the ankle joint complex*,
+//! J. Biomechanics 35 (2002) 1647–1657. A joint's motion is three successive screw motions —
+//! a rotation about and a translation along each axis of the moving segment — described by
+//! three dual angles `θ + ε d`.
+//!
+//! `no_std`, no allocation. The contract (units, signs, sequences, singularities) is the
+//! project's `conventions.md`; the README's *Conventions* section summarises it.
+//!
+//! ```
+//! use dualeuler_core::{Sequence, compose, extract, ExtractOptions};
+//! use nalgebra::Vector3;
+//! let seq: Sequence = "ZYX".parse().unwrap(); // the paper's z, y′, x″
+//! let angles = [0.3, -0.2, 0.1]; // radians, in the order the screws are applied
+//! let displacements = [1.0, 2.0, 3.0]; // millimetres along those axes
+//! let m = compose(seq, angles, displacements);
+//! let e = extract(seq, &m, &ExtractOptions::default());
+//! assert!(!e.locked);
+//! for k in 0..3 {
+//!     assert!((e.angles[k] - angles[k]).abs() < 1e-12);
+//!     assert!((e.displacements[k] - displacements[k]).abs() < 1e-12);
+//! }
+//! ```
+//!
+//! ## Features
+//! - `std` (default): floating-point functions from the standard library.
+//! - `libm`: floating-point functions from `libm`, for targets without `std`.
+//!
+//! One of the two must be enabled.
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!(
+    "dualeuler-core needs a floating-point backend: enable the `std` or the `libm` feature"
+);
+
+mod dual;
+mod dual_matrix;
+mod dual_vector;
+mod scalar;
+
+pub use dual::{Dual, Dual32, Dual64};
+pub use dual_matrix::{
+    DualMatrix3, ORTHOGONALITY_TOLERANCE, RotationError, nearest_rotation, skew, validate_rotation,
+    vee,
+};
+pub use dual_vector::DualVector3;
+pub use scalar::DualNum;

@@ -1,0 +1,163 @@
+//! One scalar trait for reals and duals, so the kinematics is written once.
+//!
+//! Elementary rotations, Euler composition and extraction are generic over [`DualNum`]. Run on
+//! `f64` they are the ordinary formulas; run on [`Dual<f64>`] the same code is the
+//! elementary screw (conventions §3) and the dual extraction (conventions §5).
+
+use core::fmt::Debug;
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+use nalgebra::{ComplexField, RealField, Scalar};
+use num_traits::{One, Zero};
+
+use crate::Dual;
+
+/// A real field element or a dual number over one, with the functions of conventions §2.
+///
+/// `F` is the underlying real type. For `F` itself the methods are nalgebra's (std or libm,
+/// chosen by the crate features); for [`Dual<F>`] they apply `f(a + εb) = f(a) + ε b f′(a)`,
+/// with the singular points documented on [`Dual`]'s methods.
+pub trait DualNum<F: RealField + Copy>:
+    Scalar
+    + Copy
+    + Debug
+    + Zero
+    + One
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Mul<F, Output = Self>
+{
+    /// The value `x` (with a zero dual part).
+    fn from_real(x: F) -> Self;
+    /// The real part.
+    fn re(self) -> F;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Sine and cosine together.
+    fn sin_cos(self) -> (Self, Self);
+    /// Tangent.
+    fn tan(self) -> Self;
+    /// Arcsine.
+    fn asin(self) -> Self;
+    /// Arccosine.
+    fn acos(self) -> Self;
+    /// Arctangent.
+    fn atan(self) -> Self;
+    /// Four-quadrant arctangent of `self / x`.
+    fn atan2(self, x: Self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Exponential.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// Integer power.
+    fn powi(self, n: i32) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// `√(self² + other²)` without undue overflow.
+    fn hypot(self, other: Self) -> Self;
+    /// Reciprocal.
+    fn recip(self) -> Self;
+}
+
+macro_rules! impl_dual_num_float {
+    ($($f:ty),*) => {$(
+        impl DualNum<$f> for $f {
+            #[inline] fn from_real(x: $f) -> Self { x }
+            #[inline] fn re(self) -> $f { self }
+            #[inline] fn sin(self) -> Self { <$f as ComplexField>::sin(self) }
+            #[inline] fn cos(self) -> Self { <$f as ComplexField>::cos(self) }
+            #[inline] fn sin_cos(self) -> (Self, Self) { <$f as ComplexField>::sin_cos(self) }
+            #[inline] fn tan(self) -> Self { <$f as ComplexField>::tan(self) }
+            #[inline] fn asin(self) -> Self { <$f as ComplexField>::asin(self) }
+            #[inline] fn acos(self) -> Self { <$f as ComplexField>::acos(self) }
+            #[inline] fn atan(self) -> Self { <$f as ComplexField>::atan(self) }
+            #[inline] fn atan2(self, x: Self) -> Self { <$f as RealField>::atan2(self, x) }
+            #[inline] fn sqrt(self) -> Self { <$f as ComplexField>::sqrt(self) }
+            #[inline] fn exp(self) -> Self { <$f as ComplexField>::exp(self) }
+            #[inline] fn ln(self) -> Self { <$f as ComplexField>::ln(self) }
+            #[inline] fn powi(self, n: i32) -> Self { <$f as ComplexField>::powi(self, n) }
+            #[inline] fn abs(self) -> Self { <$f as ComplexField>::abs(self) }
+            #[inline] fn hypot(self, other: Self) -> Self { <$f as ComplexField>::hypot(self, other) }
+            #[inline] fn recip(self) -> Self { <$f as ComplexField>::recip(self) }
+        }
+    )*};
+}
+impl_dual_num_float!(f32, f64);
+
+impl<F: RealField + Copy> DualNum<F> for Dual<F> {
+    #[inline]
+    fn from_real(x: F) -> Self {
+        Dual::from_real(x)
+    }
+    #[inline]
+    fn re(self) -> F {
+        self.real
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        Dual::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        Dual::cos(self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        Dual::sin_cos(self)
+    }
+    #[inline]
+    fn tan(self) -> Self {
+        Dual::tan(self)
+    }
+    #[inline]
+    fn asin(self) -> Self {
+        Dual::asin(self)
+    }
+    #[inline]
+    fn acos(self) -> Self {
+        Dual::acos(self)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        Dual::atan(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        Dual::atan2(self, x)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        Dual::sqrt(self)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        Dual::exp(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        Dual::ln(self)
+    }
+    #[inline]
+    fn powi(self, n: i32) -> Self {
+        Dual::powi(self, n)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        Dual::abs(self)
+    }
+    #[inline]
+    fn hypot(self, other: Self) -> Self {
+        Dual::hypot(self, other)
+    }
+    #[inline]
+    fn recip(self) -> Self {
+        Dual::recip(self)
+    }
+}
