@@ -114,7 +114,8 @@ pub fn nearest_rotation<T: RealField + Copy>(m: &Matrix3<T>) -> Matrix3<T> {
 }
 
 /// Checks that `r` is a proper rotation within `tolerance` on `‖RᵀR − I‖_F` and returns the
-/// nearest exact rotation (re-orthonormalised).
+/// nearest exact rotation: `r` itself when it is orthogonal to rounding (`‖RᵀR − I‖_F ≤ 64 ε`),
+/// otherwise its re-orthonormalisation by SVD ([`nearest_rotation`]).
 ///
 /// # Errors
 /// [`RotationError`] for non-finite entries, a non-orthogonal matrix or a reflection.
@@ -135,7 +136,12 @@ pub fn validate_rotation<T: RealField + Copy>(
     if r.determinant() < T::zero() {
         return Err(RotationError::Reflection);
     }
-    Ok(nearest_rotation(r))
+    let rounding = T::default_epsilon() * nalgebra::convert(64.0);
+    Ok(if error <= rounding {
+        *r
+    } else {
+        nearest_rotation(r)
+    })
 }
 
 #[inline]

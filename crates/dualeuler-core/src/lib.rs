@@ -41,7 +41,10 @@ compile_error!(
 mod dual;
 mod dual_matrix;
 mod dual_vector;
+mod euler;
 mod scalar;
+mod screw;
+mod sequence;
 
 pub use dual::{Dual, Dual32, Dual64};
 pub use dual_matrix::{
@@ -49,4 +52,11 @@ pub use dual_matrix::{
     vee,
 };
 pub use dual_vector::DualVector3;
+pub use euler::{
+    BatchError, DualEulerAngles, DualEulerExtraction, EulerAngles, ExtractOptions, alternative,
+    compose, compose_matrix, elementary_rotation, extract, extract_angles, extract_batch,
+    nearest_to, screw_axes,
+};
 pub use scalar::DualNum;
+pub use screw::{ScrewKind, ScrewMotion};
+pub use sequence::{Axis, Frame, Sequence, SequenceError};

@@ -7,7 +7,9 @@
 use core::fmt::Debug;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-use nalgebra::{ComplexField, RealField, Scalar};
+use nalgebra::{
+    ClosedAddAssign, ClosedMulAssign, ClosedSubAssign, ComplexField, RealField, Scalar,
+};
 use num_traits::{One, Zero};
 
 use crate::Dual;
@@ -20,6 +22,9 @@ use crate::Dual;
 pub trait DualNum<F: RealField + Copy>:
     Scalar
     + Copy
+    + ClosedAddAssign
+    + ClosedSubAssign
+    + ClosedMulAssign
     + Debug
     + Zero
     + One
@@ -66,30 +71,77 @@ pub trait DualNum<F: RealField + Copy>:
     fn recip(self) -> Self;
 }
 
-macro_rules! impl_dual_num_float {
-    ($($f:ty),*) => {$(
-        impl DualNum<$f> for $f {
-            #[inline] fn from_real(x: $f) -> Self { x }
-            #[inline] fn re(self) -> $f { self }
-            #[inline] fn sin(self) -> Self { <$f as ComplexField>::sin(self) }
-            #[inline] fn cos(self) -> Self { <$f as ComplexField>::cos(self) }
-            #[inline] fn sin_cos(self) -> (Self, Self) { <$f as ComplexField>::sin_cos(self) }
-            #[inline] fn tan(self) -> Self { <$f as ComplexField>::tan(self) }
-            #[inline] fn asin(self) -> Self { <$f as ComplexField>::asin(self) }
-            #[inline] fn acos(self) -> Self { <$f as ComplexField>::acos(self) }
-            #[inline] fn atan(self) -> Self { <$f as ComplexField>::atan(self) }
-            #[inline] fn atan2(self, x: Self) -> Self { <$f as RealField>::atan2(self, x) }
-            #[inline] fn sqrt(self) -> Self { <$f as ComplexField>::sqrt(self) }
-            #[inline] fn exp(self) -> Self { <$f as ComplexField>::exp(self) }
-            #[inline] fn ln(self) -> Self { <$f as ComplexField>::ln(self) }
-            #[inline] fn powi(self, n: i32) -> Self { <$f as ComplexField>::powi(self, n) }
-            #[inline] fn abs(self) -> Self { <$f as ComplexField>::abs(self) }
-            #[inline] fn hypot(self, other: Self) -> Self { <$f as ComplexField>::hypot(self, other) }
-            #[inline] fn recip(self) -> Self { <$f as ComplexField>::recip(self) }
-        }
-    )*};
+/// Reals: nalgebra's functions (std or libm per the crate features).
+impl<F: RealField + Copy> DualNum<F> for F {
+    #[inline]
+    fn from_real(x: F) -> Self {
+        x
+    }
+    #[inline]
+    fn re(self) -> F {
+        self
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        ComplexField::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        ComplexField::cos(self)
+    }
+    #[inline]
+    fn tan(self) -> Self {
+        ComplexField::tan(self)
+    }
+    #[inline]
+    fn asin(self) -> Self {
+        ComplexField::asin(self)
+    }
+    #[inline]
+    fn acos(self) -> Self {
+        ComplexField::acos(self)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        ComplexField::atan(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        ComplexField::sqrt(self)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        ComplexField::exp(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        ComplexField::ln(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        ComplexField::abs(self)
+    }
+    #[inline]
+    fn recip(self) -> Self {
+        ComplexField::recip(self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        ComplexField::sin_cos(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        RealField::atan2(self, x)
+    }
+    #[inline]
+    fn powi(self, n: i32) -> Self {
+        ComplexField::powi(self, n)
+    }
+    #[inline]
+    fn hypot(self, other: Self) -> Self {
+        ComplexField::hypot(self, other)
+    }
 }
-impl_dual_num_float!(f32, f64);
 
 impl<F: RealField + Copy> DualNum<F> for Dual<F> {
     #[inline]

@@ -1,0 +1,538 @@
+//! Composition and extraction of dual Euler angles for the 24 conventions (paper (2.2);
+//! conventions §4–§6).
+//!
+//! The kernels are generic over [`DualNum`]: at real angles they are the ordinary Euler
+//! formulas, at dual angles `θ + ε d` the same code composes elementary screws and extracts
+//! the translations with the rotations, because `E(R(θ)) = θ` implies `DE · dR = dθ`
+//! (conventions §5).
+
+use core::fmt;
+
+use nalgebra::{Matrix3, RealField, Vector3};
+
+use crate::{Axis, Dual, DualMatrix3, DualNum, Frame, RotationError, Sequence, validate_rotation};
+
+/// An angle triple (real or dual) for a [`Sequence`], in the order the screws are applied.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct EulerAngles<S> {
+    /// The convention.
+    pub sequence: Sequence,
+    /// The three angles in the order the rotations (screws) are applied.
+    pub angles: [S; 3],
+}
+
+/// Three dual angles `θₖ + ε dₖ`: rotations about and translations along the three axes.
+pub type DualEulerAngles<T> = EulerAngles<Dual<T>>;
+
+impl<T: RealField + Copy> DualEulerAngles<T> {
+    /// The dual Euler angles from rotations (radians) and translations (length unit of `t`).
+    #[must_use]
+    pub fn from_parts(sequence: Sequence, angles: [T; 3], displacements: [T; 3]) -> Self {
+        Self {
+            sequence,
+            angles: core::array::from_fn(|k| Dual::new(angles[k], displacements[k])),
+        }
+    }
+
+    /// The rotation angles θₖ (radians).
+    #[must_use]
+    pub fn angles(&self) -> [T; 3] {
+        self.angles.map(|a| a.real)
+    }
+
+    /// The translations dₖ along the three screw axes.
+    #[must_use]
+    pub fn displacements(&self) -> [T; 3] {
+        self.angles.map(|a| a.dual)
+    }
+
+    /// The dual transformation matrix of the three screws (Eq. 2.2 for `ZYX`).
+    #[must_use]
+    pub fn to_dual_matrix(&self) -> DualMatrix3<T> {
+        DualMatrix3::from_dual_entries(&compose_matrix(self.sequence, self.angles))
+    }
+}
+
+impl<S: fmt::Display> fmt::Display for EulerAngles<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let [a, b, c] = &self.angles;
+        write!(f, "{} [", self.sequence)?;
+        fmt::Display::fmt(a, f)?;
+        f.write_str(", ")?;
+        fmt::Display::fmt(b, f)?;
+        f.write_str(", ")?;
+        fmt::Display::fmt(c, f)?;
+        f.write_str("]")
+    }
+}
+
+/// The rotation about coordinate axis `axis` by `angle`.
+///
+/// At a dual angle `θ + εd` this is the elementary screw `R̂ₖ(θ̂)` of paper Section 2.1, whose
+/// dual part is `d [eₖ]× Rₖ(θ)` (conventions §3).
+#[inline]
+#[must_use]
+pub fn elementary_rotation<F: RealField + Copy, S: DualNum<F>>(axis: Axis, angle: S) -> Matrix3<S> {
+    let (s, c) = angle.sin_cos();
+    let (o, l) = (S::zero(), S::one());
+    match axis {
+        Axis::X => Matrix3::new(l, o, o, o, c, -s, o, s, c),
+        Axis::Y => Matrix3::new(c, o, s, o, l, o, -s, o, c),
+        Axis::Z => Matrix3::new(c, -s, o, s, c, o, o, o, l),
+    }
+}
+
+/// The product of the three elementary rotations (screws): successive right multiplication for
+/// intrinsic sequences, successive left multiplication for extrinsic ones (Eq. 2.2).
+#[inline]
+#[must_use]
+pub fn compose_matrix<F: RealField + Copy, S: DualNum<F>>(
+    sequence: Sequence,
+    angles: [S; 3],
+) -> Matrix3<S> {
+    let [a, b, c] = sequence.axes();
+    let [r1, r2, r3] = [
+        elementary_rotation(a, angles[0]),
+        elementary_rotation(b, angles[1]),
+        elementary_rotation(c, angles[2]),
+    ];
+    match sequence.frame() {
+        Frame::Intrinsic => r1 * r2 * r3,
+        Frame::Extrinsic => r3 * r2 * r1,
+    }
+}
+
+/// The dual transformation matrix of three screws: rotations `angles` (radians) about and
+/// translations `displacements` along the axes of `sequence`.
+///
+/// # Examples
+/// ```
+/// use dualeuler_core::{compose, Sequence};
+/// use nalgebra::Vector3;
+/// // A screw of 2 mm along z alone: the translation is 2 e_z.
+/// let m = compose(Sequence::ZYX, [0.7, 0.0, 0.0], [2.0, 0.0, 0.0]);
+/// assert!((m.translation() - Vector3::new(0.0, 0.0, 2.0)).norm() < 1e-15);
+/// ```
+#[must_use]
+pub fn compose<T: RealField + Copy>(
+    sequence: Sequence,
+    angles: [T; 3],
+    displacements: [T; 3],
+) -> DualMatrix3<T> {
+    DualEulerAngles::from_parts(sequence, angles, displacements).to_dual_matrix()
+}
+
+/// The three screw axes, as unit directions in the fixed frame, of `angles` in `sequence`, in the
+/// order the screws are applied: the columns of `A(θ)` in `t = A(θ) d` (conventions §5).
+///
+/// All three pass through the origin of the fixed frame when the screws are applied in order.
+#[must_use]
+pub fn screw_axes<T: RealField + Copy>(sequence: Sequence, angles: [T; 3]) -> [Vector3<T>; 3] {
+    let [a, b, c] = sequence.axes();
+    let e = |axis: Axis| Vector3::ith(axis.index(), T::one());
+    match sequence.frame() {
+        Frame::Intrinsic => {
+            let r1 = elementary_rotation(a, angles[0]);
+            let r12 = r1 * elementary_rotation(b, angles[1]);
+            [e(a), r1 * e(b), r12 * e(c)]
+        }
+        Frame::Extrinsic => {
+            let r3 = elementary_rotation(c, angles[2]);
+            let r32 = r3 * elementary_rotation(b, angles[1]);
+            [r32 * e(a), r3 * e(b), e(c)]
+        }
+    }
+}
+
+/// Options of the extraction.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct ExtractOptions<T> {
+    /// Below this conditioning figure (`|cos β|` for Tait–Bryan, `|sin β|` for proper Euler
+    /// sequences, β the middle angle) the result is flagged as locked (conventions §6).
+    ///
+    /// Default `1e-7`, close to scipy's gimbal-lock test. Above it the translations are exact
+    /// but amplified like `1/conditioning`.
+    pub lock_threshold: T,
+}
+
+impl<T: RealField + Copy> Default for ExtractOptions<T> {
+    fn default() -> Self {
+        Self {
+            lock_threshold: nalgebra::convert(1e-7),
+        }
+    }
+}
+
+/// Dual Euler angles extracted from a motion, with the conditioning figure and gimbal-lock flag
+/// of conventions §6.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct DualEulerExtraction<T: RealField + Copy> {
+    /// The dual angles.
+    pub angles: DualEulerAngles<T>,
+    /// `|cos β|` (Tait–Bryan) or `|sin β|` (proper Euler): `|det A|` of `t = A d`, 1 far from and
+    /// 0 at the gimbal lock.
+    pub conditioning: T,
+    /// Whether `conditioning` fell below [`ExtractOptions::lock_threshold`]. Then the third angle
+    /// and translation (in the sequence's order, as scipy) are zero, the first angle carries the
+    /// combined rotation, the other two translations are the least-squares solution, and
+    /// [`Self::unrepresented`] holds the rest.
+    pub locked: bool,
+    /// The part of the translation that the three screws cannot produce: zero unless locked,
+    /// then the component of `t` along `axis₁ × axis₂`.
+    pub unrepresented: Vector3<T>,
+}
+
+/// The parity of the axis pair `(i, j)`: +1 when `j` follows `i` cyclically (x→y→z→x).
+#[inline]
+fn parity<T: RealField + Copy>(i: usize, j: usize) -> T {
+    if (i + 1) % 3 == j {
+        T::one()
+    } else {
+        -T::one()
+    }
+}
+
+/// The conditioning figure and the middle angle of an intrinsic sequence from the real part.
+///
+/// Tait–Bryan `R = Rᵢ(α) Rⱼ(β) Rₖ(γ)`: `R[i][k] = ±sin β`, `hypot(R[i][i], R[i][j]) = cos β`.
+/// Proper Euler `R = Rᵢ(α) Rⱼ(β) Rᵢ(γ)`: `R[i][i] = cos β`, `hypot(R[i][j], R[i][m]) = sin β`.
+/// Using atan2 of both keeps β accurate near the lock, where asin/acos lose half the digits.
+#[inline(always)]
+fn middle_angle<F: RealField + Copy, S: DualNum<F>>(m: &Matrix3<S>, axes: [usize; 3]) -> (S, S) {
+    let (i, j, k) = (axes[0], axes[1], axes[2]);
+    if i == k {
+        let l = 3 - i - j;
+        let sin_b = m[(i, j)].hypot(m[(i, l)]);
+        (sin_b, sin_b.atan2(m[(i, i)]))
+    } else {
+        let cos_b = m[(i, i)].hypot(m[(i, j)]);
+        (cos_b, (m[(i, k)] * parity::<F>(i, j)).atan2(cos_b))
+    }
+}
+
+/// The first and third angles of an intrinsic sequence away from the lock (Shuster & Markley,
+/// "General formula for extracting the Euler angles", J. Guid. Control Dyn. 29 (2006), in
+/// matrix form). `e` is the parity of `(i, j)`.
+///
+/// Tait–Bryan: `α = atan2(−e R[j][k], R[k][k])`, `γ = atan2(−e R[i][j], R[i][i])`.
+/// Proper Euler (`l` the remaining axis): `α = atan2(R[j][i], −e R[l][i])`,
+/// `γ = atan2(R[i][j], e R[i][l])`.
+#[inline(always)]
+fn outer_angles<F: RealField + Copy, S: DualNum<F>>(m: &Matrix3<S>, axes: [usize; 3]) -> (S, S) {
+    let (i, j, k) = (axes[0], axes[1], axes[2]);
+    let e = parity::<F>(i, j);
+    if i == k {
+        let l = 3 - i - j;
+        (
+            m[(j, i)].atan2(-m[(l, i)] * e),
+            m[(i, j)].atan2(m[(i, l)] * e),
+        )
+    } else {
+        (
+            (-m[(j, k)] * e).atan2(m[(k, k)]),
+            (-m[(i, j)] * e).atan2(m[(i, i)]),
+        )
+    }
+}
+
+/// Maps an atan2 result of exactly −π to +π, so first and third angles lie in (−π, π].
+#[inline(always)]
+fn half_open<F: RealField + Copy, S: DualNum<F>>(angle: S) -> S {
+    if angle.re() <= -F::pi() {
+        angle + S::from_real(F::two_pi())
+    } else {
+        angle
+    }
+}
+
+/// Index triple of a sequence's axes.
+#[inline(always)]
+fn indices(sequence: Sequence) -> [usize; 3] {
+    sequence.axes().map(Axis::index)
+}
+
+/// Extracts the Euler angles of a rotation matrix (real or dual) for an intrinsic sequence,
+/// returning `(angles, conditioning)`; the caller handles the lock.
+#[inline(always)]
+fn intrinsic_angles<F: RealField + Copy, S: DualNum<F>>(
+    m: &Matrix3<S>,
+    axes: [usize; 3],
+) -> ([S; 3], F) {
+    let (conditioning, b) = middle_angle(m, axes);
+    let (a, c) = outer_angles(m, axes);
+    ([half_open(a), b, half_open(c)], conditioning.re())
+}
+
+/// The locked case for an intrinsic sequence `Rᵢ(α) Rⱼ(β) Rₖ(γ)` (conventions §6): the middle
+/// angle as usual; the angle that is last in the user's order set to 0 (γ, or α when the user's
+/// sequence is extrinsic, as scipy); the other outer angle the rotation about its axis nearest to
+/// the remaining factor of `R`. Translations by least squares on the two distinct axes, which are
+/// orthonormal, so `dₖ = t·uₖ`; the rest of `t` is returned as unrepresentable.
+fn intrinsic_locked<T: RealField + Copy>(
+    r: &Matrix3<T>,
+    t: &Vector3<T>,
+    sequence: Sequence,
+    zero_first: bool,
+) -> ([T; 3], [T; 3], Vector3<T>) {
+    let axes = indices(sequence);
+    let [first, second, third] = sequence.axes();
+    let (_, b) = middle_angle(r, axes);
+    let rb = elementary_rotation(second, b);
+    let e = |axis: Axis| Vector3::ith(axis.index(), T::one());
+    let (angles, u_a, u_b) = if zero_first {
+        // R ≈ Rⱼ(β) Rₖ(γ): γ fits Rⱼ(β)ᵀ R; axes e_j and Rⱼ(β) e_k
+        let c = nearest_angle_about(third, &(rb.transpose() * r));
+        ([T::zero(), b, c], e(second), rb * e(third))
+    } else {
+        // R ≈ Rᵢ(α) Rⱼ(β): α fits R Rⱼ(β)ᵀ; axes e_i and Rᵢ(α) e_j
+        let a = nearest_angle_about(first, &(r * rb.transpose()));
+        (
+            [a, b, T::zero()],
+            e(first),
+            elementary_rotation(first, a) * e(second),
+        )
+    };
+    let (da, db) = (t.dot(&u_a), t.dot(&u_b));
+    let rest = t - u_a * da - u_b * db;
+    let displacements = if zero_first {
+        [T::zero(), da, db]
+    } else {
+        [da, db, T::zero()]
+    };
+    (angles, displacements, rest)
+}
+
+/// The angle of the rotation about `axis` nearest to `m` (Frobenius): with `(axis, p, q)` cyclic,
+/// `atan2(M_qp − M_pq, M_pp + M_qq)`, in (−π, π].
+#[inline]
+fn nearest_angle_about<T: RealField + Copy>(axis: Axis, m: &Matrix3<T>) -> T {
+    let (p, q) = ((axis.index() + 1) % 3, (axis.index() + 2) % 3);
+    half_open(T::atan2(m[(q, p)] - m[(p, q)], m[(p, p)] + m[(q, q)]))
+}
+
+/// Extracts the dual Euler angles of a dual transformation matrix (conventions §5, §6).
+///
+/// Angles in radians: first and third in (−π, π], the middle in [−π/2, π/2] (Tait–Bryan) or
+/// [0, π] (proper Euler). Translations in the length unit of the matrix's dual part. The
+/// matrix's real part is taken as a rotation; validate measured data first
+/// ([`DualMatrix3::try_from_rigid_motion`]).
+///
+/// # Examples
+/// ```
+/// use dualeuler_core::{compose, extract, ExtractOptions, Sequence};
+/// let seq: Sequence = "zxz".parse().unwrap();
+/// let m = compose(seq, [0.1, 0.2, 0.3], [4.0, 5.0, 6.0]);
+/// let e = extract(seq, &m, &ExtractOptions::default());
+/// assert!((e.angles.displacements()[1] - 5.0).abs() < 1e-12);
+/// ```
+#[must_use]
+pub fn extract<T: RealField + Copy>(
+    sequence: Sequence,
+    m: &DualMatrix3<T>,
+    options: &ExtractOptions<T>,
+) -> DualEulerExtraction<T> {
+    let intrinsic = sequence.to_intrinsic();
+    let axes = indices(intrinsic);
+    let (_, conditioning) = intrinsic_angles::<T, T>(&m.real, axes);
+    let (angles, locked, unrepresented) = if conditioning < options.lock_threshold {
+        let (angles, displacements, rest) = intrinsic_locked(
+            &m.real,
+            &m.translation(),
+            intrinsic,
+            sequence.frame() == Frame::Extrinsic,
+        );
+        (
+            core::array::from_fn(|k| Dual::new(angles[k], displacements[k])),
+            true,
+            rest,
+        )
+    } else {
+        // the real formulas in dual arithmetic give the translations as the dual parts
+        let (angles, _) = intrinsic_angles::<T, Dual<T>>(&m.to_dual_entries(), axes);
+        (angles, false, Vector3::zeros())
+    };
+    DualEulerExtraction {
+        angles: EulerAngles {
+            sequence,
+            angles: in_sequence_order(sequence, angles),
+        },
+        conditioning,
+        locked,
+        unrepresented,
+    }
+}
+
+/// Reverses an intrinsic triple into the order of an extrinsic `sequence` (identity otherwise).
+#[inline(always)]
+fn in_sequence_order<S>(sequence: Sequence, [a, b, c]: [S; 3]) -> [S; 3] {
+    match sequence.frame() {
+        Frame::Intrinsic => [a, b, c],
+        Frame::Extrinsic => [c, b, a],
+    }
+}
+
+/// Extracts the (real) Euler angles of a rotation matrix, with the conditioning figure and the
+/// lock flag of conventions §6 (third angle 0 when locked, as scipy).
+#[must_use]
+pub fn extract_angles<T: RealField + Copy>(
+    sequence: Sequence,
+    rotation: &Matrix3<T>,
+    options: &ExtractOptions<T>,
+) -> (EulerAngles<T>, T, bool) {
+    let m = DualMatrix3::from_rotation_translation(rotation, &Vector3::zeros());
+    let e = extract(sequence, &m, options);
+    (
+        EulerAngles {
+            sequence,
+            angles: e.angles.angles(),
+        },
+        e.conditioning,
+        e.locked,
+    )
+}
+
+/// The equivalent solution of the same motion: Tait–Bryan `(α + π, π − β, γ + π)`, proper Euler
+/// `(α + π, −β, γ + π)`; the second screw axis reverses, so `d₂ → −d₂` (conventions §5).
+#[must_use]
+pub fn alternative<T: RealField + Copy>(angles: &DualEulerAngles<T>) -> DualEulerAngles<T> {
+    let pi = T::pi();
+    let [a, b, c] = angles.angles;
+    let beta = if angles.sequence.is_proper_euler() {
+        -b.real
+    } else {
+        pi - b.real
+    };
+    EulerAngles {
+        sequence: angles.sequence,
+        angles: [
+            Dual::new(a.real + pi, a.dual),
+            Dual::new(beta, -b.dual),
+            Dual::new(c.real + pi, c.dual),
+        ],
+    }
+}
+
+/// `x + 2πn` nearest to `reference`.
+#[inline]
+fn unwrap_near<T: RealField + Copy>(x: T, reference: T) -> T {
+    let turns = ((reference - x) / T::two_pi()).round();
+    x + turns * T::two_pi()
+}
+
+/// Among the two equivalent solutions of `angles` and their 2π shifts, the one nearest to
+/// `previous` (the angles of the previous frame): the continuity option of conventions §5.
+/// The translations follow the chosen solution, so the motion is unchanged.
+#[must_use]
+pub fn nearest_to<T: RealField + Copy>(
+    angles: &DualEulerAngles<T>,
+    previous: &[T; 3],
+) -> DualEulerAngles<T> {
+    let shifted = |e: DualEulerAngles<T>| {
+        let mut e = e;
+        for (angle, &p) in e.angles.iter_mut().zip(previous) {
+            angle.real = unwrap_near(angle.real, p);
+        }
+        e
+    };
+    let distance = |e: &DualEulerAngles<T>| {
+        e.angles
+            .iter()
+            .zip(previous)
+            .fold(T::zero(), |s, (a, &p)| s + (a.real - p) * (a.real - p))
+    };
+    let first = shifted(*angles);
+    let second = shifted(alternative(angles));
+    if distance(&second) < distance(&first) {
+        second
+    } else {
+        first
+    }
+}
+
+/// Why a batch extraction failed.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub enum BatchError {
+    /// The input and output slices have different lengths.
+    LengthMismatch {
+        /// Number of rotations.
+        rotations: usize,
+        /// Number of translations.
+        translations: usize,
+        /// Length of the output slice.
+        output: usize,
+    },
+    /// Frame `index` is not a rigid motion.
+    Frame {
+        /// The frame's index.
+        index: usize,
+        /// What is wrong with it.
+        error: RotationError,
+    },
+}
+
+impl fmt::Display for BatchError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::LengthMismatch {
+                rotations,
+                translations,
+                output,
+            } => write!(
+                f,
+                "length mismatch: {rotations} rotations, {translations} translations, output for {output} frames"
+            ),
+            Self::Frame { index, error } => write!(f, "frame {index}: {error}"),
+        }
+    }
+}
+
+impl core::error::Error for BatchError {}
+
+/// Extracts the dual Euler angles of every frame `x ↦ Rₙ x + tₙ` into `out`.
+///
+/// Each rotation is checked (finite, orthogonal within `tolerance` on `‖RᵀR − I‖_F`, proper) and
+/// re-orthonormalised when it is not exact to rounding (see
+/// [`ORTHOGONALITY_TOLERANCE`](crate::ORTHOGONALITY_TOLERANCE)). With `continuous`, each frame
+/// takes the solution nearest to the previous frame's ([`nearest_to`]).
+///
+/// # Errors
+/// [`BatchError`] on mismatched lengths or a frame that is not a rigid motion; `out` then holds
+/// the frames before it.
+pub fn extract_batch<T: RealField + Copy>(
+    sequence: Sequence,
+    rotations: &[Matrix3<T>],
+    translations: &[Vector3<T>],
+    options: &ExtractOptions<T>,
+    tolerance: T,
+    continuous: bool,
+    out: &mut [DualEulerExtraction<T>],
+) -> Result<(), BatchError> {
+    if rotations.len() != translations.len() || rotations.len() != out.len() {
+        return Err(BatchError::LengthMismatch {
+            rotations: rotations.len(),
+            translations: translations.len(),
+            output: out.len(),
+        });
+    }
+    let mut previous: Option<[T; 3]> = None;
+    for (index, ((r, t), slot)) in rotations.iter().zip(translations).zip(out).enumerate() {
+        let frame = |error| BatchError::Frame { index, error };
+        if t.iter().any(|x| !x.is_finite()) {
+            return Err(frame(RotationError::NotFinite));
+        }
+        let r = validate_rotation(r, tolerance).map_err(frame)?;
+        let mut e = extract(
+            sequence,
+            &DualMatrix3::from_rotation_translation(&r, t),
+            options,
+        );
+        if continuous {
+            if let Some(p) = previous {
+                e.angles = nearest_to(&e.angles, &p);
+            }
+            previous = Some(e.angles.angles());
+        }
+        *slot = e;
+    }
+    Ok(())
+}
