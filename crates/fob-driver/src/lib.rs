@@ -1,1 +1,15 @@
-//! Ascension Flock of Birds driver (filled in by its own issue).
+//! Ascension Flock of Birds driver over RS-232.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod codec;
+pub mod command;
+pub mod error;
+pub mod record;
+pub mod reply;
+
+pub use codec::{BirdLayout, Decoder, Layout};
+pub use command::{Address, AddressingMode, Command, Hemisphere, Parameter, RecordFormat, Scale};
+pub use error::{DecodeError, DeviceError, Error, Result};
+pub use record::{Options, QuaternionConvention, Record, TimedRecord};
+pub use reply::Reply;

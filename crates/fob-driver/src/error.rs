@@ -1,0 +1,276 @@
+//! Error types: [`DecodeError`] for the sans-IO codec, [`Error`] for everything that
+//! talks to a port, and [`DeviceError`] naming the Bird's own error codes
+//! (`fob-protocol.md` §11, MAN p.135–140).
+
+use std::fmt;
+use std::time::Duration;
+
+/// A framing or content problem found by the decoder. Decoding continues after every one
+/// of these; the bytes involved are counted in [`crate::codec::DecoderStats`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DecodeError {
+    /// Bytes without the phasing bit were discarded before the next phasing byte
+    /// (MAN p.101: the host resynchronises on bit 7).
+    LostSync {
+        /// Number of bytes discarded.
+        skipped: usize,
+    },
+    /// A record was cut short: the byte at offset `at` (0 = the phasing byte) carried the
+    /// phasing bit although the record needs `expected` bytes. The `at` bytes before it
+    /// are dropped and decoding restarts at that byte.
+    BadPhasing {
+        /// Offset of the unexpected phasing byte inside the record.
+        at: usize,
+        /// Full length of the record that was expected.
+        expected: usize,
+    },
+    /// A group-mode sub-record ended with the wrong address byte (MAN p.129).
+    BadAddress {
+        /// Address the layout expected at this position.
+        expected: u8,
+        /// Address byte found on the wire.
+        got: u8,
+    },
+    /// A reply had the wrong number of bytes.
+    UnexpectedLength {
+        /// Bytes the reply should have.
+        expected: usize,
+        /// Bytes received.
+        got: usize,
+    },
+    /// A reply byte held a value the manual does not define.
+    BadValue {
+        /// Parameter number (EXAMINE) or command byte the reply belongs to.
+        what: u8,
+        /// The offending byte.
+        got: u8,
+    },
+}
+
+impl fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            DecodeError::LostSync { skipped } => {
+                write!(
+                    f,
+                    "lost sync: skipped {skipped} bytes before a phasing byte"
+                )
+            }
+            DecodeError::BadPhasing { at, expected } => write!(
+                f,
+                "phasing bit at offset {at} inside a {expected}-byte record; record dropped"
+            ),
+            DecodeError::BadAddress { expected, got } => write!(
+                f,
+                "group address byte {got} where address {expected} was expected"
+            ),
+            DecodeError::UnexpectedLength { expected, got } => {
+                write!(f, "reply of {got} bytes where {expected} were expected")
+            }
+            DecodeError::BadValue { what, got } => {
+                write!(f, "undefined value 0x{got:02X} in reply to 0x{what:02X}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for DecodeError {}
+
+/// How the Bird treats an error code (MAN p.136).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Severity {
+    /// The LED blinks the code continuously and the Flock stops.
+    Fatal,
+    /// The LED blinks the code once, then the Flock resumes.
+    Warning1,
+    /// The code is only posted in the error register.
+    Warning2,
+}
+
+/// A Bird error code as read with EXAMINE 10 or 16 (MAN p.119, p.122, p.135–140).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DeviceError {
+    /// The code, 1..=35 for documented errors.
+    pub code: u8,
+    /// The second byte of the expanded error code (EXAMINE 16), if it was read.
+    pub extra: Option<u8>,
+}
+
+impl DeviceError {
+    /// A code without expanded information.
+    pub const fn new(code: u8) -> Self {
+        DeviceError { code, extra: None }
+    }
+
+    /// The manual's meaning of the code (`fob-protocol.md` §11).
+    pub const fn meaning(&self) -> &'static str {
+        match self.code {
+            0 => "no error",
+            1 => "system RAM failure",
+            2 => "non-volatile storage write failure",
+            3 => "PCB configuration data corrupt",
+            4 => "transmitter calibration data corrupt or transmitter not connected",
+            5 => "sensor calibration data corrupt or sensor not connected",
+            6 => "invalid RS-232 command",
+            7 => "not an FBB master (master-only command sent to a slave)",
+            8 => "no Birds accessible in device list",
+            9 => "Bird not initialised",
+            10 => "FBB receive error, intra-Bird bus",
+            11 => "RS-232 receive overrun or framing error",
+            12 => "FBB receive error, FBB host bus",
+            13 => "no FBB command response",
+            14 => "invalid FBB host command",
+            15 => "FBB run-time error",
+            16 => "invalid CPU speed",
+            17 => "no FBB data",
+            18 => "illegal baud rate",
+            19 => "slave acknowledge error",
+            20 => "CPU INTO overflow",
+            21 => "CPU BOUND array bounds",
+            22 => "CPU invalid opcode",
+            23 => "CPU ESC opcode",
+            24 => "CPU reserved INT 9",
+            25 => "CPU reserved INT 10",
+            26 => "CPU reserved INT 11",
+            27 => "CPU numeric coprocessor exception",
+            28 => "CRT synchronisation error",
+            29 => "transmitter not accessible",
+            30 => "ERC has no extended range transmitter attached",
+            31 => "CPU time overflow",
+            32 => "sensor saturated at power-up",
+            33 => "slave configuration error",
+            34 => "ERC watchdog",
+            35 => "ERC over temperature",
+            _ => "undocumented error code",
+        }
+    }
+
+    /// The manual's severity, `None` for code 0 and undocumented codes. Code 30 is
+    /// WARNING1 in the detail text and WARNING2 in the summary; the detail text is used
+    /// (`fob-protocol.md` §17 item 6).
+    pub const fn severity(&self) -> Option<Severity> {
+        match self.code {
+            1 | 2 | 15 | 16 | 20..=27 => Some(Severity::Fatal),
+            3..=5 | 10..=14 | 17..=19 | 28..=30 | 32..=35 => Some(Severity::Warning1),
+            6..=9 | 31 => Some(Severity::Warning2),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for DeviceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Bird error {}: {}", self.code, self.meaning())?;
+        if let Some(extra) = self.extra {
+            write!(f, " (extra 0x{extra:02X})")?;
+        }
+        Ok(())
+    }
+}
+
+/// Everything that can go wrong while talking to a Flock.
+#[derive(Debug)]
+pub enum Error {
+    /// The serial port could not be opened or configured.
+    Serial(serialport::Error),
+    /// An I/O error on the port or a capture file.
+    Io(std::io::Error),
+    /// The port went away (hang-up, broken pipe, unplugged adapter).
+    Disconnected(std::io::Error),
+    /// A framing or reply-content error.
+    Decode(DecodeError),
+    /// No complete reply arrived within the deadline.
+    Timeout {
+        /// How long the driver waited.
+        waited: Duration,
+        /// Bytes of the reply received before the deadline.
+        got: usize,
+    },
+    /// A reply that does not fit the command that was sent.
+    UnexpectedResponse {
+        /// The command byte that was sent.
+        command: u8,
+        /// What came back (at most 32 bytes are kept).
+        got: Vec<u8>,
+    },
+    /// The Bird reported an error code (MAN p.135).
+    Device(DeviceError),
+    /// A command argument the manual does not allow (address out of range, …).
+    InvalidArgument(&'static str),
+    /// The operation needs modem lines (RTS reset) that this port cannot drive.
+    Unsupported(&'static str),
+    /// A capture file or sidecar that cannot be read.
+    BadCapture(String),
+    /// The byte stream ended (replay reached end of file).
+    EndOfStream,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Serial(e) => write!(f, "serial port: {e}"),
+            Error::Io(e) => write!(f, "I/O: {e}"),
+            Error::Disconnected(e) => write!(f, "port disconnected: {e}"),
+            Error::Decode(e) => write!(f, "decode: {e}"),
+            Error::Timeout { waited, got } => {
+                write!(f, "timed out after {waited:?} with {got} reply bytes")
+            }
+            Error::UnexpectedResponse { command, got } => {
+                write!(f, "unexpected response to 0x{command:02X}: {got:02X?}")
+            }
+            Error::Device(e) => e.fmt(f),
+            Error::InvalidArgument(what) => write!(f, "invalid argument: {what}"),
+            Error::Unsupported(what) => write!(f, "unsupported on this port: {what}"),
+            Error::BadCapture(what) => write!(f, "bad capture: {what}"),
+            Error::EndOfStream => write!(f, "end of byte stream"),
+        }
+    }
+}
+
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Error::Serial(e) => Some(e),
+            Error::Io(e) | Error::Disconnected(e) => Some(e),
+            Error::Decode(e) => Some(e),
+            Error::Device(_) => None,
+            _ => None,
+        }
+    }
+}
+
+impl From<serialport::Error> for Error {
+    fn from(e: serialport::Error) -> Self {
+        Error::Serial(e)
+    }
+}
+
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Self {
+        use std::io::ErrorKind;
+        match e.kind() {
+            ErrorKind::BrokenPipe
+            | ErrorKind::UnexpectedEof
+            | ErrorKind::NotConnected
+            | ErrorKind::ConnectionReset
+            | ErrorKind::ConnectionAborted => Error::Disconnected(e),
+            _ if e.raw_os_error() == Some(5) => Error::Disconnected(e), // EIO: pty/USB gone
+            _ => Error::Io(e),
+        }
+    }
+}
+
+impl From<DecodeError> for Error {
+    fn from(e: DecodeError) -> Self {
+        Error::Decode(e)
+    }
+}
+
+impl From<DeviceError> for Error {
+    fn from(e: DeviceError) -> Self {
+        Error::Device(e)
+    }
+}
+
+/// Result with the driver's [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;
