@@ -13,3 +13,7 @@ pub use command::{Address, AddressingMode, Command, Hemisphere, Parameter, Recor
 pub use error::{DecodeError, DeviceError, Error, Result};
 pub use record::{Options, QuaternionConvention, Record, TimedRecord};
 pub use reply::Reply;
+pub mod flock;
+pub mod transport;
+pub use flock::{Flock, Stream};
+pub use transport::{Serial, Transport};

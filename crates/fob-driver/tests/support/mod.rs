@@ -50,3 +50,125 @@ pub fn encode_for(bird: &BirdLayout, group: bool, words: &[i16], button: u8, met
 pub fn standalone(format: RecordFormat) -> Layout {
     Layout::single(BirdLayout::new(0, format))
 }
+
+/// One step of a scripted conversation: the exact bytes the driver must write, and the
+/// bytes the "Bird" answers with.
+pub struct Step {
+    pub expect: Vec<u8>,
+    pub reply: Vec<u8>,
+}
+
+/// `Step` from hex strings.
+pub fn step(expect: &str, reply: &str) -> Step {
+    Step {
+        expect: hex(expect),
+        reply: hex(reply),
+    }
+}
+
+/// A scripted transport on a virtual clock (eldruin/lsm303agr-rs style): writes are
+/// checked byte for byte against the script; replies become readable; after the script's
+/// last reply is read, reads time out, or fail with `BrokenPipe` if `vanish` is set.
+pub struct Script {
+    steps: std::collections::VecDeque<Step>,
+    written: Vec<u8>,
+    pub log: Vec<u8>,
+    input: std::collections::VecDeque<u8>,
+    now: std::time::Duration,
+    timeout: std::time::Duration,
+    pub vanish: bool,
+    /// Bytes handed out per read (to exercise records straddling reads).
+    pub chunk: usize,
+}
+
+impl Script {
+    pub fn new(steps: Vec<Step>) -> Script {
+        Script {
+            steps: steps.into(),
+            written: Vec::new(),
+            log: Vec::new(),
+            input: Default::default(),
+            now: std::time::Duration::ZERO,
+            timeout: std::time::Duration::from_millis(50),
+            vanish: false,
+            chunk: 5,
+        }
+    }
+
+    pub fn done(&self) -> bool {
+        self.steps.is_empty() && self.written.is_empty()
+    }
+}
+
+impl std::io::Write for Script {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.written.extend_from_slice(buf);
+        self.log.extend_from_slice(buf);
+        while let Some(s) = self.steps.front() {
+            let n = s.expect.len();
+            if self.written.len() < n {
+                assert_eq!(
+                    &s.expect[..self.written.len()],
+                    &self.written[..],
+                    "driver wrote"
+                );
+                break;
+            }
+            assert_eq!(&self.written[..n], &s.expect[..], "driver wrote");
+            self.written.drain(..n);
+            let s = self.steps.pop_front().expect("step");
+            self.input.extend(s.reply);
+        }
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl std::io::Read for Script {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.input.is_empty() {
+            if self.vanish && self.steps.is_empty() {
+                return Err(std::io::ErrorKind::BrokenPipe.into());
+            }
+            self.now += self.timeout;
+            return Err(std::io::ErrorKind::TimedOut.into());
+        }
+        let n = buf.len().min(self.chunk).min(self.input.len());
+        for b in buf.iter_mut().take(n) {
+            *b = self.input.pop_front().expect("byte");
+        }
+        self.now += std::time::Duration::from_micros(100);
+        Ok(n)
+    }
+}
+
+impl fob_driver::Transport for Script {
+    fn set_rts(&mut self, _: bool) -> fob_driver::Result<()> {
+        Ok(())
+    }
+    fn set_dtr(&mut self, _: bool) -> fob_driver::Result<()> {
+        Ok(())
+    }
+    fn carrier_detect(&mut self) -> fob_driver::Result<Option<bool>> {
+        Ok(Some(true))
+    }
+    fn has_modem_lines(&self) -> bool {
+        true
+    }
+    fn clear_input(&mut self) -> fob_driver::Result<()> {
+        self.input.clear();
+        Ok(())
+    }
+    fn wait(&mut self, d: std::time::Duration) {
+        self.now += d;
+    }
+    fn now(&self) -> std::time::Duration {
+        self.now
+    }
+    fn set_read_timeout(&mut self, d: std::time::Duration) -> fob_driver::Result<()> {
+        self.timeout = d;
+        Ok(())
+    }
+}

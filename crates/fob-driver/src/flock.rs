@@ -1,0 +1,757 @@
+//! [`Flock`]: the high-level driver over any [`Transport`] (a serial port, a replayed
+//! capture, or the emulator), following the sequence of `fob-protocol.md` §16.
+
+use std::collections::VecDeque;
+use std::io::ErrorKind;
+use std::time::Duration;
+
+use crate::codec::{BirdLayout, Decoder, Layout};
+use crate::command::{
+    Address, AddressingMode, Change, Command, Hemisphere, Parameter, RecordFormat, ReportRate,
+    Scale,
+};
+use crate::error::{DecodeError, Error, Result};
+use crate::record::{Options, TimedRecord};
+use crate::reply::{ModelId, Reply, UnitStatus};
+use crate::transport::{Serial, Transport};
+
+/// RTS reset timing (VRPN, IGSTK, ATAMAI: assert ≈1 s, release, wait ≈2 s; §2.2).
+pub const RESET_HOLD: Duration = Duration::from_secs(1);
+/// Wait after releasing RTS before talking to the Bird (§2.2).
+pub const RESET_SETTLE: Duration = Duration::from_secs(2);
+/// Drain time after stopping a stream (MAN p.101, p.103: ≥ 10 ms).
+pub const STOP_DRAIN: Duration = Duration::from_millis(10);
+/// Wait after FBB RESET (ATAMAI/IGSTK 600 ms; §2.2).
+pub const FBB_RESET_WAIT: Duration = Duration::from_millis(600);
+
+/// Unit argument meaning "the unit on this port": no RS232-TO-FBB prefix. Master-only
+/// commands (AUTO-CONFIG, group mode, STREAM, RUN, SLEEP) go there (MAN p.42–45).
+pub const PORT_UNIT: u8 = 0;
+
+/// What the unit on the port says about itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeviceInfo {
+    /// PROM revision (major, minor); 3.83 is written `(3, 83)` (MAN p.113).
+    pub revision: (u8, u8),
+    /// Crystal MHz.
+    pub crystal_mhz: u8,
+    /// Model ID (`6DFOB`, `6DERC`, …).
+    pub model: ModelId,
+    /// FBB address of the unit on the port (0 = standalone).
+    pub address: u8,
+    /// Addressing mode (parameter 19; normal if the firmware predates 3.67).
+    pub mode: AddressingMode,
+}
+
+/// How streaming is stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopCommand {
+    /// `?` STREAM STOP (fw ≥ 3.83, MAN p.103).
+    StreamStop,
+    /// `B` POINT, which also ends STREAM on every firmware (MAN p.101); its reply record
+    /// is drained with the rest.
+    Point,
+}
+
+/// A Flock (or one standalone Bird) behind a transport.
+#[derive(Debug)]
+pub struct Flock<T: Transport> {
+    port: T,
+    options: Options,
+    mode: AddressingMode,
+    /// Address of the unit on the port: 0 standalone, else the master's.
+    master: u8,
+    /// Sensor Birds, ascending address.
+    birds: Vec<BirdLayout>,
+    group: bool,
+    streaming: bool,
+    stop_with: StopCommand,
+    decoder: Decoder,
+    queue: VecDeque<TimedRecord>,
+    reply_timeout: Duration,
+    stream_timeout: Duration,
+    dead: bool,
+    fatal: Option<Error>,
+}
+
+impl Flock<Serial> {
+    /// Open a serial port (8N1, DIP-switch baud) and talk to a standalone Bird in its
+    /// power-up state (POSITION/ANGLES, 36 in). Call [`Flock::identify`],
+    /// [`Flock::auto_configure`] etc. next.
+    pub fn open(path: &str, baud: u32, options: Options) -> Result<Self> {
+        let port = Serial::open(path, baud)?;
+        Ok(Flock::new(port, options))
+    }
+}
+
+impl<T: Transport> Flock<T> {
+    /// A driver over `port`, assuming a standalone Bird in its power-up state (MAN p.39).
+    pub fn new(port: T, options: Options) -> Self {
+        let birds = power_up_birds(&options, 0);
+        let bird = birds[0];
+        Flock {
+            port,
+            options,
+            mode: AddressingMode::Normal,
+            master: 0,
+            birds,
+            group: false,
+            streaming: false,
+            stop_with: StopCommand::Point,
+            decoder: Decoder::new(Layout::single(bird), options),
+            queue: VecDeque::new(),
+            reply_timeout: Duration::from_millis(500),
+            stream_timeout: Duration::from_millis(500),
+            dead: false,
+            fatal: None,
+        }
+    }
+
+    /// A driver for an already known configuration (used by replay): the given Birds,
+    /// addressing through `master` (0 = standalone), group mode on or off.
+    pub fn with_layout(
+        port: T,
+        options: Options,
+        master: u8,
+        birds: Vec<BirdLayout>,
+        group: bool,
+    ) -> Self {
+        let mut f = Flock::new(port, options);
+        f.master = master;
+        f.birds = birds;
+        f.birds.sort_by_key(|b| b.address);
+        f.group = group;
+        f.relayout();
+        f
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    /// The sensor Birds the driver decodes, ascending address.
+    pub fn birds(&self) -> &[BirdLayout] {
+        &self.birds
+    }
+
+    /// Whether group mode is on.
+    pub fn group_mode(&self) -> bool {
+        self.group
+    }
+
+    /// The transport.
+    pub fn transport(&self) -> &T {
+        &self.port
+    }
+
+    /// The transport, mutably (e.g. to inspect what a replay recorded).
+    pub fn transport_mut(&mut self) -> &mut T {
+        &mut self.port
+    }
+
+    /// Give the transport back.
+    pub fn into_inner(self) -> T {
+        self.port
+    }
+
+    /// Decoder counts (records, dropped bytes, errors).
+    pub fn decoder_stats(&self) -> crate::codec::DecoderStats {
+        self.decoder.stats()
+    }
+
+    /// Deadline for a command reply (default 500 ms).
+    pub fn set_reply_timeout(&mut self, d: Duration) {
+        self.reply_timeout = d;
+    }
+
+    /// Longest silence while streaming before the stream yields [`Error::Timeout`]
+    /// (default 500 ms).
+    pub fn set_stream_timeout(&mut self, d: Duration) {
+        self.stream_timeout = d;
+    }
+
+    /// Choose how [`Flock::stop`] ends a stream; [`Flock::identify`] picks `?` for
+    /// firmware ≥ 3.83 and `B` otherwise.
+    pub fn set_stop_command(&mut self, c: StopCommand) {
+        self.stop_with = c;
+    }
+
+    fn layout(&self) -> Layout {
+        if self.group {
+            Layout::group(self.birds.clone())
+        } else {
+            Layout::single(
+                self.birds
+                    .first()
+                    .copied()
+                    .unwrap_or(BirdLayout::new(self.master, RecordFormat::PositionAngles)),
+            )
+        }
+    }
+
+    fn relayout(&mut self) {
+        let l = self.layout();
+        self.decoder.set_layout(l);
+    }
+
+    fn address(&self, unit: u8) -> Result<Option<Address>> {
+        if unit == PORT_UNIT || self.master == 0 {
+            // Unprefixed commands go to the unit on the port (MAN p.43 note 3).
+            Ok(None)
+        } else {
+            Address::new(self.mode, unit).map(Some)
+        }
+    }
+
+    /// Send one command to `unit`: [`PORT_UNIT`] (0) means the unit on the port (the
+    /// master, or a standalone Bird) without a prefix; in a flock any other address gets
+    /// the RS232-TO-FBB prefix (MAN p.98), the master's own sensor too, as VRPN and
+    /// libflock do (§15.3).
+    pub fn send(&mut self, unit: u8, command: Command) -> Result<()> {
+        let bytes = command.encode_to(self.address(unit)?)?;
+        self.write_all(bytes.as_slice())
+    }
+
+    /// Write raw bytes (tests and diagnostics; the Bird answers unknown bytes with error 6).
+    pub fn send_raw(&mut self, bytes: &[u8]) -> Result<()> {
+        self.write_all(bytes)
+    }
+
+    fn write_all(&mut self, bytes: &[u8]) -> Result<()> {
+        self.port.write_all(bytes)?;
+        self.port.flush()?;
+        Ok(())
+    }
+
+    /// Read exactly `n` reply bytes within the reply timeout.
+    fn read_exact_reply(&mut self, command: u8, n: usize) -> Result<Vec<u8>> {
+        let mut out = vec![0u8; n];
+        let mut got = 0;
+        let start = self.port.now();
+        while got < n {
+            let waited = self.port.now().saturating_sub(start);
+            if waited >= self.reply_timeout {
+                return Err(Error::Timeout { waited, got });
+            }
+            match self.port.read(&mut out[got..]) {
+                Ok(0) => {
+                    return Err(if got == 0 {
+                        Error::EndOfStream
+                    } else {
+                        Error::UnexpectedResponse {
+                            command,
+                            got: out[..got].to_vec(),
+                        }
+                    });
+                }
+                Ok(k) => got += k,
+                Err(e) if is_timeout(&e) => {}
+                Err(e) => return Err(e.into()),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Send a command and read its `n`-byte plain reply. Streaming is stopped first
+    /// (drivers stop the stream before any other command, §12.2).
+    pub fn request(&mut self, unit: u8, command: Command, n: usize) -> Result<Vec<u8>> {
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(unit, command)?;
+        self.read_exact_reply(command.command_byte(), n)
+    }
+
+    /// EXAMINE VALUE on `unit`, typed (MAN p.111).
+    pub fn examine(&mut self, unit: u8, parameter: Parameter) -> Result<Reply> {
+        let n = parameter.reply_len(self.mode);
+        let bytes = self.request(unit, Command::Examine(parameter), n)?;
+        Ok(Reply::parse(parameter, &bytes, self.mode, &self.options)?)
+    }
+
+    /// CHANGE VALUE on `unit` (no reply, MAN p.111).
+    pub fn change(&mut self, unit: u8, change: Change) -> Result<()> {
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(unit, Command::Change(change))
+    }
+
+    /// Read the error register of `unit` (EXAMINE 10, which clears it, MAN p.119):
+    /// `Err(Error::Device)` when a code is set.
+    pub fn check_error(&mut self, unit: u8) -> Result<()> {
+        match self.examine(unit, Parameter::ErrorCode)? {
+            Reply::ErrorCode(e) if e.code == 0 => Ok(()),
+            Reply::ErrorCode(e) => Err(Error::Device(e)),
+            other => Err(unexpected(b'O', &other)),
+        }
+    }
+
+    /// Hardware reset through RTS: assert 1 s, release, wait 2 s (§2.2), flush input.
+    /// The driver's view returns to the power-up state.
+    pub fn reset(&mut self) -> Result<()> {
+        if !self.port.has_modem_lines() {
+            return Err(Error::Unsupported(
+                "RTS reset needs a port with modem lines",
+            ));
+        }
+        self.port.set_rts(true)?;
+        self.port.wait(RESET_HOLD);
+        self.port.set_rts(false)?;
+        self.port.wait(RESET_SETTLE);
+        self.port.clear_input()?;
+        self.decoder.clear();
+        self.birds = power_up_birds(&self.options, self.master);
+        self.group = false;
+        self.streaming = false;
+        self.relayout();
+        Ok(())
+    }
+
+    /// FBB RESET `/` to the master: resets the slaves (MAN p.75), then waits 600 ms.
+    pub fn fbb_reset(&mut self) -> Result<()> {
+        self.send(PORT_UNIT, Command::FbbReset)?;
+        self.port.wait(FBB_RESET_WAIT);
+        Ok(())
+    }
+
+    /// Identify the unit on the port (§16 step 4): leave any stream with `B`, drain,
+    /// then revision, crystal, model, FBB address and, on fw ≥ 3.67, addressing mode.
+    pub fn identify(&mut self) -> Result<DeviceInfo> {
+        self.streaming = true; // whatever the Bird was doing, end it first
+        self.stop_with = StopCommand::Point;
+        self.stop()?;
+        let revision = match self.examine(0, Parameter::SoftwareRevision)? {
+            Reply::SoftwareRevision { major, minor } => (major, minor),
+            other => return Err(unexpected(b'O', &other)),
+        };
+        let crystal_mhz = match self.examine(0, Parameter::CrystalSpeed)? {
+            Reply::CrystalMhz(m) => m,
+            other => return Err(unexpected(b'O', &other)),
+        };
+        let model = match self.examine(0, Parameter::ModelId)? {
+            Reply::ModelId(m) => m,
+            other => return Err(unexpected(b'O', &other)),
+        };
+        let address = match self.examine(0, Parameter::FbbAddress)? {
+            Reply::Byte(a) => a,
+            other => return Err(unexpected(b'O', &other)),
+        };
+        let mode = if revision >= (3, 67) {
+            match self.examine(0, Parameter::AddressingMode)? {
+                Reply::AddressingMode(m) => m,
+                other => return Err(unexpected(b'O', &other)),
+            }
+        } else {
+            AddressingMode::Normal
+        };
+        self.mode = mode;
+        self.master = address;
+        if revision >= (3, 83) {
+            self.stop_with = StopCommand::StreamStop;
+        }
+        if address == 0 {
+            let scale = match self.options.scale_override {
+                Some(s) => s,
+                None if model.is_erc() => Scale::Inches144,
+                None => match self.examine(0, Parameter::PositionScaling)? {
+                    Reply::PositionScaling(s) => s,
+                    other => return Err(unexpected(b'O', &other)),
+                },
+            };
+            let format = match self.examine(0, Parameter::Status)? {
+                Reply::Status(s) => s.format().unwrap_or(RecordFormat::PositionAngles),
+                other => return Err(unexpected(b'O', &other)),
+            };
+            self.birds = vec![BirdLayout {
+                scale,
+                ..BirdLayout::new(0, format)
+            }];
+            self.relayout();
+        }
+        Ok(DeviceInfo {
+            revision,
+            crystal_mhz,
+            model,
+            address,
+            mode,
+        })
+    }
+
+    /// FBB AUTO-CONFIGURATION of units 1..=`units` (§16 step 5): wait the guard, send
+    /// `50 32 N` to the master, wait the guard, read flock status (EXAMINE 36) and the
+    /// error register. Sensor Birds become the decoded Birds (POSITION/ANGLES, their
+    /// power-up format); 144 in scale whenever an ERT is present (MAN p.114, §7.1).
+    pub fn auto_configure(&mut self, units: u8) -> Result<Vec<UnitStatus>> {
+        if self.streaming {
+            self.stop()?;
+        }
+        if self.master == 0 {
+            self.master = 1;
+        }
+        self.port.wait(self.options.auto_config_guard);
+        self.send(PORT_UNIT, Command::Change(Change::AutoConfig(units)))?;
+        self.port.wait(self.options.auto_config_guard);
+        let status = match self.examine(PORT_UNIT, Parameter::FlockStatus)? {
+            Reply::FlockStatus(s) => s,
+            other => return Err(unexpected(b'O', &other)),
+        };
+        self.check_error(PORT_UNIT)?;
+        let ert = status.iter().any(|u| u.accessible() && u.is_ert());
+        let scale = self.options.scale_override.unwrap_or(if ert {
+            Scale::Inches144
+        } else {
+            Scale::Inches36
+        });
+        self.birds = status
+            .iter()
+            .filter(|u| u.address <= units && u.accessible() && u.has_sensor())
+            .map(|u| BirdLayout {
+                scale,
+                ..BirdLayout::new(u.address, RecordFormat::PositionAngles)
+            })
+            .collect();
+        self.group = false;
+        self.relayout();
+        Ok(status)
+    }
+
+    fn bird_mut(&mut self, bird: u8) -> Result<&mut BirdLayout> {
+        self.birds
+            .iter_mut()
+            .find(|b| b.address == bird)
+            .ok_or(Error::InvalidArgument("no such sensor Bird"))
+    }
+
+    /// Select the record format of `bird` (a format command also stops STREAM, MAN p.101).
+    pub fn set_format(&mut self, bird: u8, format: RecordFormat) -> Result<()> {
+        self.bird_mut(bird)?;
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(bird, Command::SetFormat(format))?;
+        self.bird_mut(bird)?.format = format;
+        self.relayout();
+        Ok(())
+    }
+
+    /// Hemisphere of `bird` (`L`, MAN p.76).
+    pub fn set_hemisphere(&mut self, bird: u8, h: Hemisphere) -> Result<()> {
+        self.bird_mut(bird)?;
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(bird, Command::Hemisphere(h))
+    }
+
+    /// Position scale of `bird`: 36 or 72 in (parameter 3). 144 in cannot be set; it
+    /// comes with an ERT (MAN p.114).
+    pub fn set_scale(&mut self, bird: u8, scale: Scale) -> Result<()> {
+        self.bird_mut(bird)?;
+        self.change(bird, Change::PositionScaling(scale))?;
+        self.bird_mut(bird)?.scale = self.options.scale_override.unwrap_or(scale);
+        self.relayout();
+        Ok(())
+    }
+
+    /// BUTTON MODE of `bird`: append the button byte to every record (MAN p.71).
+    pub fn set_button_mode(&mut self, bird: u8, on: bool) -> Result<()> {
+        self.bird_mut(bird)?;
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(bird, Command::ButtonMode(on))?;
+        self.bird_mut(bird)?.button = on;
+        self.relayout();
+        Ok(())
+    }
+
+    /// METAL on/off for `bird` (`s 1 0` / `s 0 0`, fw ≥ 3.83, MAN p.81).
+    pub fn set_metal(&mut self, bird: u8, on: bool) -> Result<()> {
+        self.bird_mut(bird)?;
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(
+            bird,
+            Command::Metal {
+                flag: u8::from(on),
+                data: 0,
+            },
+        )?;
+        self.bird_mut(bird)?.metal = on;
+        self.relayout();
+        Ok(())
+    }
+
+    /// Stream report-rate divisor (`Q R S T`, to the master, MAN p.97).
+    pub fn set_report_rate(&mut self, rate: ReportRate) -> Result<()> {
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(PORT_UNIT, Command::ReportRate(rate))
+    }
+
+    /// Measurement rate in Hz (parameter 7, fw ≥ 3.63, MAN p.117).
+    pub fn set_measurement_rate(&mut self, hz: f64) -> Result<()> {
+        self.change(PORT_UNIT, Change::MeasurementRate(hz))
+    }
+
+    /// Group mode (parameter 35 to the master, MAN p.129).
+    pub fn set_group_mode(&mut self, on: bool) -> Result<()> {
+        self.change(PORT_UNIT, Change::GroupMode(on))?;
+        self.group = on;
+        self.relayout();
+        Ok(())
+    }
+
+    /// RUN (`F`, master or standalone, MAN p.100).
+    pub fn run(&mut self) -> Result<()> {
+        self.send(PORT_UNIT, Command::Run)
+    }
+
+    /// SLEEP (`G`, master or standalone, MAN p.101).
+    pub fn sleep(&mut self) -> Result<()> {
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(PORT_UNIT, Command::Sleep)
+    }
+
+    /// Read records until `count` are queued or the deadline passes.
+    fn collect(&mut self, count: usize, command: u8) -> Result<Vec<TimedRecord>> {
+        let start = self.port.now();
+        let mut buf = [0u8; 256];
+        let mut errors = Vec::new();
+        while self.queue.len() < count {
+            let waited = self.port.now().saturating_sub(start);
+            if waited >= self.reply_timeout {
+                if let Some(e) = errors.first() {
+                    return Err(Error::Decode(*e));
+                }
+                return Err(Error::Timeout {
+                    waited,
+                    got: self.decoder.pending_bytes(),
+                });
+            }
+            match self.port.read(&mut buf) {
+                Ok(0) => {
+                    return Err(Error::UnexpectedResponse {
+                        command,
+                        got: Vec::new(),
+                    });
+                }
+                Ok(n) => {
+                    let t = self.port.now();
+                    for item in self.decoder.push(&buf[..n]) {
+                        match item {
+                            Ok(record) => self.queue.push_back(TimedRecord { time: t, record }),
+                            Err(e) => errors.push(e),
+                        }
+                    }
+                }
+                Err(e) if is_timeout(&e) => {}
+                Err(e) => return Err(e.into()),
+            }
+        }
+        Ok(self.queue.drain(..count).collect())
+    }
+
+    /// POINT (`B`): one record per sensor Bird. In group mode one `B` to the master
+    /// answers for all (MAN p.129); otherwise each Bird is asked with its prefix.
+    pub fn point(&mut self) -> Result<Vec<TimedRecord>> {
+        if self.streaming {
+            self.stop()?;
+        }
+        self.queue.clear();
+        self.decoder.clear();
+        if self.group || self.birds.len() <= 1 {
+            self.send(PORT_UNIT, Command::Point)?;
+            let n = if self.group { self.birds.len() } else { 1 };
+            return self.collect(n, b'B');
+        }
+        let birds = self.birds.clone();
+        let mut out = Vec::with_capacity(birds.len());
+        for b in birds {
+            self.decoder.set_layout(Layout::single(b));
+            self.send(b.address, Command::Point)?;
+            out.extend(self.collect(1, b'B')?);
+        }
+        self.relayout();
+        Ok(out)
+    }
+
+    /// STREAM (`@`): an iterator of timestamped records. With several Birds on one port
+    /// group mode is required (MAN p.45, p.99 note 1).
+    pub fn stream(&mut self) -> Result<Stream<'_, T>> {
+        if self.birds.len() > 1 && !self.group {
+            return Err(Error::InvalidArgument(
+                "streaming several Birds on one port needs group mode (MAN p.99)",
+            ));
+        }
+        if !self.streaming {
+            self.queue.clear();
+            self.decoder.clear();
+            self.relayout();
+            self.send(PORT_UNIT, Command::Stream)?;
+            self.streaming = true;
+        }
+        Ok(Stream {
+            flock: self,
+            buf: [0u8; 512],
+            errors: VecDeque::new(),
+        })
+    }
+
+    /// Stop streaming (`?` or `B`, see [`StopCommand`]), drain ≥ 10 ms (MAN p.101, p.103)
+    /// and return the complete records that were still in flight, so none is lost.
+    pub fn stop(&mut self) -> Result<Vec<TimedRecord>> {
+        let was = std::mem::replace(&mut self.streaming, false);
+        let mut kept: Vec<TimedRecord> = self.queue.drain(..).collect();
+        if !was {
+            return Ok(kept);
+        }
+        let cmd = match self.stop_with {
+            StopCommand::StreamStop => Command::StreamStop,
+            StopCommand::Point => Command::Point,
+        };
+        self.send(PORT_UNIT, cmd)?;
+        // Read until the line has been quiet for the drain time.
+        self.port.set_read_timeout(STOP_DRAIN)?;
+        let mut buf = [0u8; 512];
+        let start = self.port.now();
+        let result = loop {
+            if self.port.now().saturating_sub(start) > self.reply_timeout {
+                break Ok(());
+            }
+            match self.port.read(&mut buf) {
+                Ok(0) => break Ok(()),
+                Ok(n) => {
+                    let t = self.port.now();
+                    kept.extend(
+                        self.decoder
+                            .push(&buf[..n])
+                            .filter_map(|r| r.ok())
+                            .map(|record| TimedRecord { time: t, record }),
+                    );
+                }
+                Err(e) if is_timeout(&e) => break Ok(()),
+                Err(e) => break Err(Error::from(e)),
+            }
+        };
+        self.port.set_read_timeout(Duration::from_millis(50))?;
+        self.decoder.clear();
+        if cmd == Command::Point {
+            // The record answering the `B` is not a stream record.
+            kept.truncate(kept.len().saturating_sub(self.birds.len().max(1)));
+        }
+        result.map(|()| kept)
+    }
+
+    /// Records decoded but not yet handed out.
+    pub fn take_queued(&mut self) -> Vec<TimedRecord> {
+        self.queue.drain(..).collect()
+    }
+}
+
+/// Timeouts and would-block both mean "nothing yet".
+fn is_timeout(e: &std::io::Error) -> bool {
+    matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock)
+}
+
+fn unexpected(command: u8, reply: &Reply) -> Error {
+    Error::UnexpectedResponse {
+        command,
+        got: format!("{reply:?}")
+            .into_bytes()
+            .into_iter()
+            .take(32)
+            .collect(),
+    }
+}
+
+/// The power-up view of the unit on the port (MAN p.39: POSITION/ANGLES, 36 in).
+fn power_up_birds(options: &Options, master: u8) -> Vec<BirdLayout> {
+    vec![BirdLayout {
+        scale: options.scale_override.unwrap_or_default(),
+        ..BirdLayout::new(master, RecordFormat::PositionAngles)
+    }]
+}
+
+/// Iterator over streamed records; see [`Flock::stream`].
+///
+/// Yields `Ok` records in arrival order; a framing problem is yielded as
+/// `Err(Error::Decode(..))` and the stream goes on; a silence longer than the stream
+/// timeout yields `Err(Error::Timeout)` and the stream goes on; the end of a replayed
+/// capture ends the iteration; a vanished port yields `Err(Error::Disconnected)` once,
+/// after every record already received, and then ends it.
+#[derive(Debug)]
+pub struct Stream<'a, T: Transport> {
+    flock: &'a mut Flock<T>,
+    buf: [u8; 512],
+    errors: VecDeque<DecodeError>,
+}
+
+impl<T: Transport> Stream<'_, T> {
+    /// Stop the stream (see [`Flock::stop`]).
+    pub fn stop(self) -> Result<Vec<TimedRecord>> {
+        self.flock.stop()
+    }
+}
+
+impl<T: Transport> Iterator for Stream<'_, T> {
+    type Item = Result<TimedRecord>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let f = &mut *self.flock;
+        let start = f.port.now();
+        loop {
+            if let Some(r) = f.queue.pop_front() {
+                return Some(Ok(r));
+            }
+            if let Some(e) = self.errors.pop_front() {
+                return Some(Err(Error::Decode(e)));
+            }
+            if f.dead {
+                return f.fatal.take().map(Err);
+            }
+            let waited = f.port.now().saturating_sub(start);
+            if waited >= f.stream_timeout {
+                return Some(Err(Error::Timeout {
+                    waited,
+                    got: f.decoder.pending_bytes(),
+                }));
+            }
+            match f.port.read(&mut self.buf) {
+                Ok(0) => {
+                    // End of a replayed stream: decode what remains, then stop.
+                    f.dead = true;
+                    let t = f.port.now();
+                    for item in f.decoder.finish() {
+                        match item {
+                            Ok(record) => f.queue.push_back(TimedRecord { time: t, record }),
+                            Err(e) => self.errors.push_back(e),
+                        }
+                    }
+                }
+                Ok(n) => {
+                    let t = f.port.now();
+                    for item in f.decoder.push(&self.buf[..n]) {
+                        match item {
+                            Ok(record) => f.queue.push_back(TimedRecord { time: t, record }),
+                            Err(e) => self.errors.push_back(e),
+                        }
+                    }
+                }
+                Err(e) if is_timeout(&e) => {}
+                Err(e) => {
+                    f.dead = true;
+                    f.streaming = false;
+                    // Records already received come first, then this error.
+                    f.fatal = Some(Error::from(e));
+                }
+            }
+        }
+    }
+}
