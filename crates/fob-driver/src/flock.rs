@@ -5,6 +5,7 @@ use std::collections::VecDeque;
 use std::io::ErrorKind;
 use std::time::Duration;
 
+use crate::capture::{CaptureHeader, CaptureWriter};
 use crate::codec::{BirdLayout, Decoder, Layout};
 use crate::command::{
     Address, AddressingMode, Change, Command, Hemisphere, Parameter, RecordFormat, ReportRate,
@@ -72,6 +73,7 @@ pub struct Flock<T: Transport> {
     stream_timeout: Duration,
     dead: bool,
     fatal: Option<Error>,
+    capture: Option<(CaptureWriter, u64)>,
 }
 
 impl Flock<Serial> {
@@ -104,6 +106,7 @@ impl<T: Transport> Flock<T> {
             stream_timeout: Duration::from_millis(500),
             dead: false,
             fatal: None,
+            capture: None,
         }
     }
 
@@ -535,7 +538,7 @@ impl<T: Transport> Flock<T> {
                     got: self.decoder.pending_bytes(),
                 });
             }
-            match self.port.read(&mut buf) {
+            match self.read_data(&mut buf) {
                 Ok(0) => {
                     return Err(Error::UnexpectedResponse {
                         command,
@@ -625,7 +628,7 @@ impl<T: Transport> Flock<T> {
             if self.port.now().saturating_sub(start) > self.reply_timeout {
                 break Ok(());
             }
-            match self.port.read(&mut buf) {
+            match self.read_data(&mut buf) {
                 Ok(0) => break Ok(()),
                 Ok(n) => {
                     let t = self.port.now();
@@ -647,6 +650,50 @@ impl<T: Transport> Flock<T> {
             kept.truncate(kept.len().saturating_sub(self.birds.len().max(1)));
         }
         result.map(|()| kept)
+    }
+
+    /// Start recording every record byte received (POINT replies and streams) to `bin`
+    /// and its sidecar, with the current layout. `baud` and `rate_hz` are written to the
+    /// sidecar for reference.
+    pub fn start_capture(
+        &mut self,
+        bin: impl AsRef<std::path::Path>,
+        baud: u32,
+        rate_hz: f64,
+    ) -> Result<()> {
+        let header = CaptureHeader {
+            baud,
+            rate_hz,
+            master: self.master,
+            layout: self.layout(),
+            quaternion: self.options.quaternion,
+        };
+        let base = self.decoder.stats().records;
+        self.capture = Some((CaptureWriter::create(bin, &header)?, base));
+        Ok(())
+    }
+
+    /// Close the capture (writes the closing line). Without this call the capture still
+    /// replays; it is then reported as truncated.
+    pub fn finish_capture(&mut self) -> Result<()> {
+        match self.capture.take() {
+            Some((c, base)) => c.finish(self.decoder.stats().records - base),
+            None => Ok(()),
+        }
+    }
+
+    /// Read record bytes, teeing them into the capture.
+    fn read_data(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.port.read(buf)?;
+        if let Some((c, _)) = self.capture.as_mut() {
+            let t = self.port.now();
+            if let Err(e) = c.chunk(&buf[..n], t) {
+                // A failing capture must not stop the measurement; drop it and say so.
+                self.capture = None;
+                return Err(std::io::Error::other(format!("capture stopped: {e}")));
+            }
+        }
+        Ok(n)
     }
 
     /// Records decoded but not yet handed out.
@@ -723,7 +770,7 @@ impl<T: Transport> Iterator for Stream<'_, T> {
                     got: f.decoder.pending_bytes(),
                 }));
             }
-            match f.port.read(&mut self.buf) {
+            match f.read_data(&mut self.buf) {
                 Ok(0) => {
                     // End of a replayed stream: decode what remains, then stop.
                     f.dead = true;

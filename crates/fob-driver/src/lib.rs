@@ -17,3 +17,7 @@ pub mod flock;
 pub mod transport;
 pub use flock::{Flock, Stream};
 pub use transport::{Serial, Transport};
+pub mod capture;
+pub mod replay;
+pub use replay::Replay;
+pub mod emulator;

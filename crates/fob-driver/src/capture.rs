@@ -1,0 +1,280 @@
+//! Capture: the raw bytes a session received, as a `.bin` file plus a small text sidecar
+//! (`.meta`) with the layout (Birds, formats, scaling, group mode), the options, the baud
+//! and measurement rates, and one line per received chunk (offset, length, receive time).
+//!
+//! Both files are flushed after every chunk, so a crash loses at most the last chunk.
+//! The sidecar is line-oriented text:
+//!
+//! ```text
+//! fob-capture 1
+//! baud 115200
+//! rate_hz 103.3
+//! master 1
+//! group 1
+//! quaternion conjugate
+//! bird 1 position-angles button=0 metal=0 scale=36
+//! chunk 0 39 0.012345678
+//! end records=1 bytes=39
+//! ```
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use crate::codec::{BirdLayout, Layout};
+use crate::command::{RecordFormat, Scale};
+use crate::error::{Error, Result};
+use crate::record::{Options, QuaternionConvention};
+
+/// What a capture was recorded with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaptureHeader {
+    /// Baud rate of the link (informational).
+    pub baud: u32,
+    /// Measurement rate in Hz (informational).
+    pub rate_hz: f64,
+    /// Address of the unit on the port (0 standalone).
+    pub master: u8,
+    /// The decoder layout.
+    pub layout: Layout,
+    /// Quaternion convention of the recording session.
+    pub quaternion: QuaternionConvention,
+}
+
+impl CaptureHeader {
+    /// Options to decode with: the recorded quaternion convention over `base`.
+    pub fn options(&self, base: Options) -> Options {
+        Options {
+            quaternion: self.quaternion,
+            ..base
+        }
+    }
+
+    fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
+        writeln!(w, "fob-capture 1")?;
+        writeln!(w, "baud {}", self.baud)?;
+        writeln!(w, "rate_hz {}", self.rate_hz)?;
+        writeln!(w, "master {}", self.master)?;
+        writeln!(w, "group {}", u8::from(self.layout.is_group()))?;
+        let q = match self.quaternion {
+            QuaternionConvention::Conjugate => "conjugate",
+            QuaternionConvention::AsSensor => "as-sensor",
+        };
+        writeln!(w, "quaternion {q}")?;
+        for b in self.layout.birds() {
+            writeln!(
+                w,
+                "bird {} {} button={} metal={} scale={}",
+                b.address,
+                b.format.name(),
+                u8::from(b.button),
+                u8::from(b.metal),
+                b.scale.inches()
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// One received chunk as listed in the sidecar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Chunk {
+    /// Byte offset in the `.bin` file.
+    pub offset: u64,
+    /// Length in bytes.
+    pub len: usize,
+    /// Receive time since the session start.
+    pub time: Duration,
+}
+
+/// The sidecar path for a capture: `session.bin` → `session.meta`.
+pub fn sidecar_path(bin: &Path) -> PathBuf {
+    bin.with_extension("meta")
+}
+
+/// Writes a capture as it goes.
+#[derive(Debug)]
+pub struct CaptureWriter {
+    bin: File,
+    meta: File,
+    offset: u64,
+}
+
+impl CaptureWriter {
+    /// Create `bin` and its sidecar and write the header.
+    pub fn create(bin: impl AsRef<Path>, header: &CaptureHeader) -> Result<Self> {
+        let bin = bin.as_ref();
+        let b = File::create(bin)?;
+        let mut meta = File::create(sidecar_path(bin))?;
+        let mut head = Vec::new();
+        header.write_to(&mut head)?;
+        meta.write_all(&head)?;
+        meta.sync_data()?;
+        Ok(CaptureWriter {
+            bin: b,
+            meta,
+            offset: 0,
+        })
+    }
+
+    /// Append one received chunk: bytes first, then its sidecar line, each flushed.
+    pub fn chunk(&mut self, bytes: &[u8], time: Duration) -> Result<()> {
+        if bytes.is_empty() {
+            return Ok(());
+        }
+        self.bin.write_all(bytes)?;
+        self.bin.flush()?;
+        writeln!(
+            self.meta,
+            "chunk {} {} {:.9}",
+            self.offset,
+            bytes.len(),
+            time.as_secs_f64()
+        )?;
+        self.meta.flush()?;
+        self.offset += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Bytes written so far.
+    pub fn bytes(&self) -> u64 {
+        self.offset
+    }
+
+    /// Write the closing line (with the number of records the session decoded) and sync
+    /// both files.
+    pub fn finish(mut self, records: u64) -> Result<()> {
+        writeln!(self.meta, "end records={records} bytes={}", self.offset)?;
+        self.meta.sync_data()?;
+        self.bin.sync_data()?;
+        Ok(())
+    }
+}
+
+/// A parsed sidecar.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sidecar {
+    /// The header.
+    pub header: CaptureHeader,
+    /// Chunks in order.
+    pub chunks: Vec<Chunk>,
+    /// `(records, bytes)` from the closing line, if the session ended cleanly.
+    pub end: Option<(u64, u64)>,
+}
+
+fn bad(line: usize, what: &str) -> Error {
+    Error::BadCapture(format!("sidecar line {line}: {what}"))
+}
+
+impl Sidecar {
+    /// Parse sidecar text. A last line cut by a crash is ignored.
+    pub fn parse(text: &str) -> Result<Sidecar> {
+        let mut lines = text.lines().enumerate();
+        match lines.next() {
+            Some((_, "fob-capture 1")) => {}
+            _ => return Err(Error::BadCapture("not a fob-capture 1 sidecar".into())),
+        }
+        let complete_last = text.ends_with('\n');
+        let n_lines = text.lines().count();
+        let mut baud = 0;
+        let mut rate_hz = 0.0;
+        let mut master = 0;
+        let mut group = false;
+        let mut quaternion = QuaternionConvention::Conjugate;
+        let mut birds = Vec::new();
+        let mut chunks = Vec::new();
+        let mut end = None;
+        for (i, line) in lines {
+            let is_last = i + 1 == n_lines;
+            let mut f = line.split_whitespace();
+            let key = f.next().unwrap_or("");
+            let rest: Vec<&str> = f.collect();
+            let parsed: Result<()> = (|| {
+                match key {
+                    "baud" => baud = num(&rest, 0, i)?,
+                    "rate_hz" => rate_hz = num(&rest, 0, i)?,
+                    "master" => master = num(&rest, 0, i)?,
+                    "group" => group = num::<u8>(&rest, 0, i)? == 1,
+                    "quaternion" => {
+                        quaternion = match rest.first().copied() {
+                            Some("conjugate") => QuaternionConvention::Conjugate,
+                            Some("as-sensor") => QuaternionConvention::AsSensor,
+                            _ => return Err(bad(i, "quaternion")),
+                        }
+                    }
+                    "bird" => birds.push(parse_bird(&rest, i)?),
+                    "chunk" => chunks.push(Chunk {
+                        offset: num(&rest, 0, i)?,
+                        len: num(&rest, 1, i)?,
+                        time: Duration::from_secs_f64(num::<f64>(&rest, 2, i)?.max(0.0)),
+                    }),
+                    "end" => {
+                        let kv = |k: &str| {
+                            rest.iter()
+                                .find_map(|x| x.strip_prefix(k))
+                                .and_then(|v| v.parse::<u64>().ok())
+                        };
+                        end = kv("records=").zip(kv("bytes="));
+                    }
+                    "" => {}
+                    _ => return Err(bad(i, "unknown key")),
+                }
+                Ok(())
+            })();
+            match parsed {
+                Ok(()) => {}
+                // A crash may cut the final line in half; everything before it is good.
+                Err(_) if is_last && !complete_last => break,
+                Err(e) => return Err(e),
+            }
+        }
+        let layout = if group {
+            Layout::group(birds)
+        } else {
+            match birds.as_slice() {
+                [b] => Layout::single(*b),
+                _ => return Err(Error::BadCapture("non-group capture needs one bird".into())),
+            }
+        };
+        Ok(Sidecar {
+            header: CaptureHeader {
+                baud,
+                rate_hz,
+                master,
+                layout,
+                quaternion,
+            },
+            chunks,
+            end,
+        })
+    }
+}
+
+fn num<T: std::str::FromStr>(rest: &[&str], k: usize, line: usize) -> Result<T> {
+    rest.get(k)
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| bad(line, "bad number"))
+}
+
+fn parse_bird(rest: &[&str], line: usize) -> Result<BirdLayout> {
+    let address = num(rest, 0, line)?;
+    let format = rest
+        .get(1)
+        .and_then(|s| RecordFormat::from_name(s))
+        .ok_or_else(|| bad(line, "bad format"))?;
+    let flag = |k: &str| rest.iter().any(|x| *x == format!("{k}=1"));
+    let scale = rest
+        .iter()
+        .find_map(|x| x.strip_prefix("scale="))
+        .and_then(|v| v.parse::<f64>().ok())
+        .and_then(|v| Scale::from_inches(v as u32))
+        .ok_or_else(|| bad(line, "bad scale"))?;
+    Ok(BirdLayout {
+        address,
+        format,
+        button: flag("button"),
+        metal: flag("metal"),
+        scale,
+    })
+}
