@@ -175,7 +175,7 @@ fn every_format_standalone_round_trips_pose() {
 #[test]
 fn unknown_command_sets_error_6() {
     let mut f = Flock::new(standalone_port(Counter), Options::default());
-    f.send_raw(&[b'[']).unwrap(); // factory-only format byte (MAN p.113)
+    f.send_raw(b"[").unwrap(); // factory-only format byte (MAN p.113)
     match f.check_error(0) {
         Err(Error::Device(e)) => assert_eq!(e.code, 6),
         other => panic!("{other:?}"),
