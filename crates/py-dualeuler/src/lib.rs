@@ -1,14 +1,50 @@
 //! Python bindings of dualeuler: the compiled module `dualeuler._core`.
+//!
+//! The files mirror the Python surface: [`dual`] (`Dual`), [`kinematics`] (`compose`,
+//! `extract`, `dual_matrix`, `rigid_motion`, `screw_axis`), [`convert`] (array-likes in and
+//! out) and [`error`] (the exception classes). Binding decisions: `README.md`.
 
 use pyo3::prelude::*;
 
-/// The compiled part of the `dualeuler` Python package.
+mod convert;
+mod dual;
+mod error;
+mod kinematics;
+
+/// Dual Euler angles (Ying & Kim, J. Biomech. 35 (2002)): the compiled core of ``dualeuler``.
 #[pymodule]
 mod _core {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::dual::PyDual;
+    #[pymodule_export]
+    use crate::kinematics::{
+        Extraction, compose_py, dual_matrix_py, extract_py, rigid_motion_py, screw_axis_py,
+    };
+
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
-        m.add("__version__", env!("CARGO_PKG_VERSION"))
+        use crate::error::{
+            DualEulerError, GimbalLockWarning, NonFiniteError, RotationError, SequenceError,
+            ShapeError,
+        };
+        let py = m.py();
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        m.add(
+            "ORTHOGONALITY_TOLERANCE",
+            dualeuler_core::ORTHOGONALITY_TOLERANCE,
+        )?;
+        m.add(
+            "DEFAULT_LOCK_THRESHOLD",
+            dualeuler_core::ExtractOptions::<f64>::default().lock_threshold,
+        )?;
+        m.add("DualEulerError", py.get_type::<DualEulerError>())?;
+        m.add("ShapeError", py.get_type::<ShapeError>())?;
+        m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
+        m.add("SequenceError", py.get_type::<SequenceError>())?;
+        m.add("RotationError", py.get_type::<RotationError>())?;
+        m.add("GimbalLockWarning", py.get_type::<GimbalLockWarning>())?;
+        Ok(())
     }
 }

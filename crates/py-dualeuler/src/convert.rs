@@ -1,0 +1,292 @@
+//! Conversions between Python array-likes and the plain Rust data the kernels work on.
+//!
+//! One place only (style guide §14.5): every array argument goes through [`frames`], which
+//! accepts anything `numpy.asarray` accepts with a real numeric dtype, checks the shape,
+//! emptiness and finiteness, and copies the data into an owned C-order `Vec<f64>` while the
+//! interpreter is attached, so the kernels can then run detached. Outputs go back through
+//! [`to_array`].
+//!
+//! Storage trap (style guide §7.2): nalgebra's `Matrix3` is column-major, numpy's C order is
+//! row-major. [`matrix_from_rows`] and [`write_rows`] are the only two places that cross
+//! between the two.
+
+use dualeuler_core::Sequence;
+use nalgebra::{Matrix3, Vector3};
+use numpy::{
+    Element, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::error::{NonFiniteError, ShapeError, ToPyErr};
+
+/// The shape of one frame of an input: a vector `(3,)` or a matrix `(3, 3)`.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum FrameShape {
+    /// `(3,)`: an angle triple or a vector.
+    Vector,
+    /// `(3, 3)`: a matrix.
+    Matrix,
+}
+
+impl FrameShape {
+    /// The array dimensions of one frame.
+    pub(crate) const fn dims(self) -> &'static [usize] {
+        match self {
+            Self::Vector => &[3],
+            Self::Matrix => &[3, 3],
+        }
+    }
+
+    /// The number of values in one frame.
+    pub(crate) const fn len(self) -> usize {
+        match self {
+            Self::Vector => 3,
+            Self::Matrix => 9,
+        }
+    }
+
+    /// `"(N, 3) or (3,)"`, for error messages.
+    const fn expected(self) -> &'static str {
+        match self {
+            Self::Vector => "(N, 3) or (3,)",
+            Self::Matrix => "(N, 3, 3) or (3, 3)",
+        }
+    }
+}
+
+/// One array argument: a single frame or `count` frames of `shape`, as owned C-order data.
+#[derive(Clone, PartialEq, Debug)]
+pub(crate) struct Frames {
+    /// The argument's name, for error messages.
+    pub name: &'static str,
+    /// The values, frame after frame, each frame in C (row-major) order.
+    pub data: Vec<f64>,
+    /// The number of frames (1 for a single frame).
+    pub count: usize,
+    /// Whether the caller passed a frame axis (`(N, 3)` rather than `(3,)`).
+    pub batched: bool,
+    /// The shape of one frame.
+    pub shape: FrameShape,
+}
+
+impl Frames {
+    /// Frame `index`; a single frame (count 1) broadcasts to every index.
+    pub(crate) fn frame(&self, index: usize) -> &[f64] {
+        let len = self.shape.len();
+        let start = if self.count == 1 { 0 } else { index * len };
+        &self.data[start..start + len]
+    }
+
+    /// Frame `index` as a vector.
+    pub(crate) fn vector(&self, index: usize) -> Vector3<f64> {
+        Vector3::from_column_slice(self.frame(index))
+    }
+
+    /// Frame `index` as a matrix.
+    pub(crate) fn matrix(&self, index: usize) -> Matrix3<f64> {
+        matrix_from_rows(self.frame(index))
+    }
+}
+
+/// The matrix whose rows are `rows[0..3]`, `rows[3..6]`, `rows[6..9]` (numpy C order).
+pub(crate) fn matrix_from_rows(rows: &[f64]) -> Matrix3<f64> {
+    Matrix3::from_row_slice(rows)
+}
+
+/// Appends `m` to `out` in numpy C order (row after row).
+pub(crate) fn write_rows(m: &Matrix3<f64>, out: &mut Vec<f64>) {
+    out.extend(m.transpose().iter());
+}
+
+/// The shape as numpy prints it: `(5, 3)`, `(3,)`, `()`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => {
+            let parts: Vec<String> = shape.iter().map(usize::to_string).collect();
+            format!("({})", parts.join(", "))
+        }
+    }
+}
+
+/// Converts the array-like `obj`, the argument `name`, into checked [`Frames`] of `shape`.
+///
+/// # Errors
+/// `ShapeError` for a ragged or wrongly shaped input or one without frames, `TypeError` for a
+/// dtype that is not real (complex, bool, str, object, ...), `NonFiniteError` for NaN or ±inf.
+pub(crate) fn frames(
+    obj: &Bound<'_, PyAny>,
+    name: &'static str,
+    shape: FrameShape,
+) -> PyResult<Frames> {
+    let py = obj.py();
+    let numpy = py.import("numpy")?;
+    let array = numpy.getattr("asarray")?.call1((obj,)).map_err(|e| {
+        if e.is_instance_of::<PyValueError>(py) {
+            ShapeError::new_err(format!(
+                "{name} must be an array of shape {}: {e}",
+                shape.expected()
+            ))
+        } else {
+            e
+        }
+    })?;
+    let untyped = array.cast::<PyUntypedArray>()?;
+    let dtype = untyped.dtype();
+    if !matches!(dtype.kind(), b'f' | b'i' | b'u') {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be an array of real numbers, got dtype {}",
+            dtype.str()?
+        )));
+    }
+    let dims = untyped.shape().to_vec();
+    let frame_dims = shape.dims();
+    let (count, batched) = if dims == frame_dims {
+        (1, false)
+    } else if dims.len() == frame_dims.len() + 1 && dims[1..] == *frame_dims {
+        (dims[0], true)
+    } else {
+        return Err(ShapeError::new_err(format!(
+            "{name} must have shape {}, got {}",
+            shape.expected(),
+            shape_text(&dims)
+        )));
+    };
+    if count == 0 {
+        return Err(ShapeError::new_err(format!(
+            "{name} must have at least one frame, got shape {}",
+            shape_text(&dims)
+        )));
+    }
+    let float = numpy
+        .getattr("ascontiguousarray")?
+        .call1((untyped, numpy.getattr("float64")?))?;
+    let data = float
+        .cast::<PyArrayDyn<f64>>()?
+        .readonly()
+        .as_slice()?
+        .to_vec();
+    if let Some(bad) = data.iter().position(|x| !x.is_finite()) {
+        let at = if batched {
+            format!(" (frame {})", bad / shape.len())
+        } else {
+            String::new()
+        };
+        return Err(NonFiniteError::new_err(format!(
+            "{name} contains NaN or infinity{at}"
+        )));
+    }
+    Ok(Frames {
+        name,
+        data,
+        count,
+        batched,
+        shape,
+    })
+}
+
+/// The common frame count of two inputs and whether the output has a frame axis: equal counts,
+/// or one side a single frame broadcast against the other (numpy's rule on the frame axis).
+///
+/// # Errors
+/// `ShapeError` when both have several frames and the counts differ.
+pub(crate) fn broadcast(a: &Frames, b: &Frames) -> PyResult<(usize, bool)> {
+    let batched = a.batched || b.batched;
+    match (a.count, b.count) {
+        (n, m) if n == m => Ok((n, batched)),
+        (1, m) => Ok((m, batched)),
+        (n, 1) => Ok((n, batched)),
+        (n, m) => Err(ShapeError::new_err(format!(
+            "{} and {} must have the same number of frames (or one of them a single frame), got {n} and {m}",
+            a.name, b.name
+        ))),
+    }
+}
+
+/// Parses a scipy-style sequence string.
+///
+/// # Errors
+/// `SequenceError` naming the string and what is wrong with it.
+pub(crate) fn sequence(seq: &str) -> PyResult<Sequence> {
+    seq.parse::<Sequence>()
+        .map_err(|e| e.to_py_err(&format!("{seq:?}")))
+}
+
+/// Checks a non-negative finite keyword argument such as a tolerance.
+///
+/// # Errors
+/// `ValueError` naming the argument.
+pub(crate) fn non_negative(value: f64, name: &str) -> PyResult<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{name} must be a finite number >= 0, got {value}"
+        )))
+    }
+}
+
+/// The unit of angles at the Python boundary.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum AngleUnit {
+    /// Radians, the internal unit.
+    Radians,
+    /// Degrees (`degrees=True`).
+    Degrees,
+}
+
+impl AngleUnit {
+    /// The unit selected by a `degrees=` flag.
+    pub(crate) const fn from_flag(degrees: bool) -> Self {
+        if degrees {
+            Self::Degrees
+        } else {
+            Self::Radians
+        }
+    }
+
+    /// An angle in this unit, in radians.
+    pub(crate) fn to_radians(self, angle: f64) -> f64 {
+        match self {
+            Self::Radians => angle,
+            Self::Degrees => angle.to_radians(),
+        }
+    }
+
+    /// An angle in radians, in this unit.
+    pub(crate) fn in_unit(self, angle: f64) -> f64 {
+        match self {
+            Self::Radians => angle,
+            Self::Degrees => angle.to_degrees(),
+        }
+    }
+}
+
+/// A new numpy array of `data` with `count` frames of `frame_dims` each, with the frame axis
+/// only when `batched`.
+///
+/// # Errors
+/// Only if `data` does not hold `count` frames (an internal error).
+pub(crate) fn to_array<'py, T: Element>(
+    py: Python<'py>,
+    data: Vec<T>,
+    count: usize,
+    batched: bool,
+    frame_dims: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+    let mut dims = Vec::with_capacity(frame_dims.len() + 1);
+    if batched {
+        dims.push(count);
+    }
+    dims.extend_from_slice(frame_dims);
+    let expected: usize = dims.iter().product();
+    if data.len() != expected {
+        return Err(pyo3::exceptions::PyRuntimeError::new_err(format!(
+            "internal error in dualeuler (please report): {} values for shape {}",
+            data.len(),
+            shape_text(&dims)
+        )));
+    }
+    numpy::PyArray1::from_vec(py, data).reshape(dims)
+}

@@ -1,0 +1,31 @@
+"""The docstring examples of the compiled module and the package run and pass."""
+
+from __future__ import annotations
+
+import doctest
+
+import pytest
+
+import dualeuler
+import dualeuler._core
+
+FINDER = doctest.DocTestFinder(exclude_empty=True)
+TESTS = [t for m in (dualeuler._core, dualeuler) for t in FINDER.find(m) if t.examples]
+
+
+def test_public_items_have_examples() -> None:
+    names = {t.name.rsplit(".", 1)[-1] for t in TESTS}
+    for item in ["compose", "extract", "dual_matrix", "rigid_motion", "screw_axis", "Dual", "dualeuler"]:
+        assert item in names, f"{item} has no runnable example"
+
+
+@pytest.mark.parametrize("test", TESTS, ids=[t.name for t in TESTS])
+def test_docstring_example(test: doctest.DocTest) -> None:
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    result = runner.run(test, out=lambda s: None)  # report below instead of printing
+    if result.failed:
+        # rerun for the report
+        report: list[str] = []
+        doctest.DocTestRunner(optionflags=doctest.ELLIPSIS).run(test, out=report.append)
+        pytest.fail("".join(report))
+    assert result.attempted == len(test.examples)
