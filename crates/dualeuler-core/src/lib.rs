@@ -42,6 +42,7 @@ mod dual;
 mod dual_matrix;
 mod dual_vector;
 mod euler;
+mod fit;
 mod scalar;
 mod screw;
 mod sequence;
@@ -56,6 +57,10 @@ pub use euler::{
     BatchError, DualEulerAngles, DualEulerExtraction, EulerAngles, ExtractOptions, alternative,
     compose, compose_matrix, elementary_rotation, extract, extract_angles, extract_batch,
     nearest_to, screw_axes,
+};
+pub use fit::{
+    BatchOutput, BatchSummary, DEFAULT_COLLINEARITY_TOLERANCE, FitError, FitInput, FitOptions,
+    FitReference, FitReport, FrameStatus, MIN_MARKERS, fit_batch, fit_frame,
 };
 pub use scalar::DualNum;
 pub use screw::{ScrewKind, ScrewMotion};

@@ -1,0 +1,1039 @@
+//! Closed-form fit of a rigid motion to marker coordinates (paper Section 2.2; conventions §7
+//! `closed-form`).
+//!
+//! Given reference coordinates `r0ᵢ`, current coordinates `rᵢ` and weights `wᵢ ≥ 0`, the fit
+//! minimises `Σ wᵢ ‖rᵢ − (R r0ᵢ + t)‖²` over proper rotations `R` and translations `t`. The
+//! rotation is the unit quaternion of the largest eigenvalue of Horn's 4×4 key matrix
+//! (Horn 1987, J. Opt. Soc. Am. A 4, 629), found as in QCP (Theobald 2005, Acta Cryst. A 61,
+//! 478; Liu, Agrafiotis & Theobald 2010, J. Comput. Chem. 31, 1561): Newton's method on the
+//! characteristic polynomial from an upper bound, then the eigenvector from the adjugate of
+//! `N − λI`. Where that eigenvector is ill-conditioned (a nearly repeated largest eigenvalue) the
+//! fit falls back to the SVD of the cross-covariance with a reflection guard (Kabsch), which is
+//! the reference answer. No allocation: per-marker residuals go into caller-provided slices.
+
+use core::fmt;
+
+use nalgebra::{Matrix3, Matrix4, RealField, Rotation3, Vector3, Vector4};
+
+use crate::DualMatrix3;
+
+/// The fewest markers that determine a rigid motion.
+pub const MIN_MARKERS: usize = 3;
+
+/// Default for [`FitOptions::collinearity_tolerance`].
+pub const DEFAULT_COLLINEARITY_TOLERANCE: f64 = 1e-2;
+
+/// Settings of the closed-form fit.
+///
+/// # Examples
+/// ```
+/// use dualeuler_core::FitOptions;
+/// let strict = FitOptions { collinearity_tolerance: 0.05, ..FitOptions::default() };
+/// assert!(strict.collinearity_tolerance > FitOptions::default().collinearity_tolerance);
+/// ```
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct FitOptions {
+    /// Markers are rejected as (nearly) collinear when `σ₂ / σ₁ <` this, where `σ₁ ≥ σ₂ ≥ σ₃`
+    /// are the singular values of the centred, weighted reference cloud
+    /// (`√wᵢ (r0ᵢ − c0)` stacked as rows), i.e. the square roots of the eigenvalues of the
+    /// weighted scatter matrix. `σ₂` measures the spread off the cloud's long axis; with
+    /// coordinate noise `s` the rotation about that axis is only determined to about `s / σ₂`
+    /// radians. Coincident markers (`σ₁` at rounding level of the coordinates) give ratio 0.
+    /// Default [`DEFAULT_COLLINEARITY_TOLERANCE`] = 0.01.
+    ///
+    /// The same figure, squared, bounds the conditioning of the cross-covariance of each frame
+    /// (`(σ₂ + sign(det) σ₃) / σ₁` of the cross-covariance, which equals the square of the
+    /// reference ratio on noise-free data): below it the rotation is not unique and the frame
+    /// is reported [`FitError::Degenerate`] / [`FrameStatus::Degenerate`].
+    pub collinearity_tolerance: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            collinearity_tolerance: DEFAULT_COLLINEARITY_TOLERANCE,
+        }
+    }
+}
+
+/// Which input or output slice an error refers to.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum FitInput {
+    /// The reference marker coordinates.
+    Reference,
+    /// The current marker coordinates.
+    Current,
+    /// The marker weights.
+    Weights,
+    /// The per-marker residual output.
+    Residuals,
+    /// The rotation output of the batch form.
+    Rotations,
+    /// The translation output of the batch form.
+    Translations,
+    /// The RMS output of the batch form.
+    Rms,
+    /// The frame status output of the batch form.
+    Status,
+}
+
+impl fmt::Display for FitInput {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Reference => "reference",
+            Self::Current => "current",
+            Self::Weights => "weights",
+            Self::Residuals => "residuals",
+            Self::Rotations => "rotations",
+            Self::Translations => "translations",
+            Self::Rms => "rms",
+            Self::Status => "status",
+        })
+    }
+}
+
+/// Why markers could not be fitted.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub enum FitError {
+    /// Fewer than `needed` markers are present (not NaN) in both clouds with a positive weight.
+    TooFewMarkers {
+        /// The minimum, [`MIN_MARKERS`].
+        needed: usize,
+        /// How many usable markers there were.
+        got: usize,
+    },
+    /// The usable reference markers are (nearly) collinear or coincident:
+    /// `σ₂ / σ₁ = ratio < tolerance` (see [`FitOptions::collinearity_tolerance`]).
+    Collinear {
+        /// `σ₂ / σ₁` of the centred, weighted reference cloud.
+        ratio: f64,
+        /// The tolerance it fell below.
+        tolerance: f64,
+    },
+    /// The cross-covariance does not determine a unique rotation (the current markers are
+    /// collinear or coincident although the reference markers are not):
+    /// `(σ₂ + sign(det) σ₃) / σ₁ = ratio < tolerance` for its singular values.
+    Degenerate {
+        /// `(σ₂ + sign(det) σ₃) / σ₁` of the weighted cross-covariance.
+        ratio: f64,
+        /// The tolerance it fell below (the collinearity tolerance squared).
+        tolerance: f64,
+    },
+    /// A slice has the wrong length.
+    LengthMismatch {
+        /// The slice.
+        input: FitInput,
+        /// The length it must have.
+        expected: usize,
+        /// Its length.
+        got: usize,
+    },
+    /// `weights[index] < 0`.
+    NegativeWeight {
+        /// The marker.
+        index: usize,
+    },
+    /// No weight is positive.
+    ZeroWeights,
+    /// An entry is infinite (or, for weights, NaN). NaN coordinates mark missing markers and are
+    /// not an error.
+    NotFinite {
+        /// The slice.
+        input: FitInput,
+        /// The element of that slice (for the batch form, `frame · markers + marker`).
+        index: usize,
+    },
+}
+
+impl fmt::Display for FitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::TooFewMarkers { needed, got } => {
+                write!(f, "too few markers: {got} usable, at least {needed} needed")
+            }
+            Self::Collinear { ratio, tolerance } => write!(
+                f,
+                "reference markers are (nearly) collinear: sigma2/sigma1 = {ratio:e} is below {tolerance:e}"
+            ),
+            Self::Degenerate { ratio, tolerance } => write!(
+                f,
+                "current markers do not determine a unique rotation: cross-covariance ratio {ratio:e} is below {tolerance:e}"
+            ),
+            Self::LengthMismatch {
+                input,
+                expected,
+                got,
+            } => write!(f, "{input} has length {got}, expected {expected}"),
+            Self::NegativeWeight { index } => write!(f, "weight {index} is negative"),
+            Self::ZeroWeights => f.write_str("all weights are zero"),
+            Self::NotFinite { input, index } => {
+                write!(f, "{input} entry {index} is not finite")
+            }
+        }
+    }
+}
+
+impl core::error::Error for FitError {}
+
+/// Outcome of one frame of the batch form [`FitReference::fit_batch`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub enum FrameStatus {
+    /// Fitted.
+    #[default]
+    Valid,
+    /// Fewer than [`MIN_MARKERS`] usable markers (missing markers are NaN).
+    TooFewMarkers,
+    /// The reference markers usable in this frame are (nearly) collinear.
+    Collinear,
+    /// The cross-covariance does not determine a unique rotation ([`FitError::Degenerate`]).
+    Degenerate,
+}
+
+impl FrameStatus {
+    /// Whether the frame was fitted.
+    #[inline]
+    #[must_use]
+    pub fn is_valid(self) -> bool {
+        self == Self::Valid
+    }
+}
+
+/// The closed-form fit of one frame.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct FitReport<T: RealField + Copy> {
+    /// The rotation `R`.
+    pub rotation: Rotation3<T>,
+    /// The translation `t`: `r ≈ R r0 + t`.
+    pub translation: Vector3<T>,
+    /// `√(Σ wᵢ ‖rᵢ − (R r0ᵢ + t)‖² / Σ wᵢ)` over the markers used.
+    pub rms: T,
+    /// How many markers were used (present in both clouds, positive weight).
+    pub markers_used: usize,
+    /// `σ₂ / σ₁` of the centred, weighted reference cloud of the markers used
+    /// (see [`FitOptions::collinearity_tolerance`]).
+    pub collinearity: T,
+}
+
+impl<T: RealField + Copy> FitReport<T> {
+    /// The dual transformation matrix `R + ε [t]× R` (conventions §3).
+    ///
+    /// # Examples
+    /// ```
+    /// use dualeuler_core::{fit_frame, FitOptions};
+    /// use nalgebra::Vector3;
+    /// let reference = [Vector3::new(0.0, 0.0, 0.0), Vector3::x(), Vector3::y(), Vector3::z()];
+    /// let shift = Vector3::new(1.0, 2.0, 3.0);
+    /// let current = reference.map(|r| r + shift);
+    /// let report = fit_frame(&reference, &current, None, None, &FitOptions::default()).unwrap();
+    /// assert!((report.dual_matrix().translation() - shift).norm() < 1e-12);
+    /// ```
+    #[must_use]
+    pub fn dual_matrix(&self) -> DualMatrix3<T> {
+        DualMatrix3::from_rotation_translation(self.rotation.matrix(), &self.translation)
+    }
+}
+
+/// Output slices of the batch form, one entry per frame (`residuals`: one per marker per frame,
+/// frame-major). Frames that are not [`FrameStatus::Valid`] get NaN rotation, translation and RMS.
+#[derive(Debug)]
+pub struct BatchOutput<'a, T> {
+    /// Fitted rotations.
+    pub rotations: &'a mut [Matrix3<T>],
+    /// Fitted translations.
+    pub translations: &'a mut [Vector3<T>],
+    /// Weighted RMS residual of each frame.
+    pub rms: &'a mut [T],
+    /// Outcome of each frame.
+    pub status: &'a mut [FrameStatus],
+    /// Optional distances `‖rᵢ − (R r0ᵢ + t)‖`, NaN for missing markers and invalid frames.
+    pub residuals: Option<&'a mut [T]>,
+}
+
+/// Counts of the frame outcomes of a batch.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub struct BatchSummary {
+    /// Frames fitted.
+    pub valid: usize,
+    /// Frames with fewer than three usable markers.
+    pub too_few_markers: usize,
+    /// Frames whose usable reference markers are collinear.
+    pub collinear: usize,
+    /// Frames whose cross-covariance is degenerate.
+    pub degenerate: usize,
+}
+
+/// The reference cloud with everything that does not depend on the frame precomputed
+/// (weighted centroid, weight sum, collinearity check).
+///
+/// # Examples
+/// ```
+/// use dualeuler_core::{FitOptions, FitReference};
+/// use nalgebra::{Rotation3, Vector3};
+/// let reference = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(30.0, 0.0, 0.0),
+///                  Vector3::new(0.0, 30.0, 0.0), Vector3::new(0.0, 0.0, 30.0)];
+/// let fitter = FitReference::new(&reference, None, &FitOptions::default()).unwrap();
+/// let r = Rotation3::from_euler_angles(0.1, 0.2, 0.3);
+/// let current = reference.map(|p| r * p + Vector3::new(5.0, 0.0, 0.0));
+/// let report = fitter.fit(&current, None).unwrap();
+/// assert!((report.rotation.matrix() - r.matrix()).norm() < 1e-12);
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct FitReference<'a, T: RealField + Copy> {
+    reference: &'a [Vector3<T>],
+    weights: Option<&'a [T]>,
+    options: FitOptions,
+    /// All reference markers present and all weights positive.
+    dense: bool,
+    centroid: Vector3<T>,
+    /// `Σ wᵢ ‖r0ᵢ − c0‖²`.
+    spread: T,
+    used: usize,
+    collinearity: T,
+}
+
+#[inline]
+fn lit<T: RealField + Copy>(x: f64) -> T {
+    nalgebra::convert(x)
+}
+
+#[inline]
+fn nan<T: RealField + Copy>() -> T {
+    lit(f64::NAN)
+}
+
+#[inline]
+#[allow(clippy::eq_op)] // RealField has no is_nan: NaN is the only value unequal to itself
+fn is_nan<T: RealField + Copy>(x: T) -> bool {
+    x != x
+}
+
+#[inline]
+fn to_f64<T: RealField + Copy>(x: T) -> f64 {
+    x.to_subset().unwrap_or(f64::NAN)
+}
+
+#[inline]
+fn weight<T: RealField + Copy>(weights: Option<&[T]>, i: usize) -> T {
+    weights.map_or_else(T::one, |w| w[i])
+}
+
+fn has_nan<T: RealField + Copy>(v: &Vector3<T>) -> bool {
+    v.iter().any(|&x| is_nan(x))
+}
+
+fn has_infinity<T: RealField + Copy>(v: &Vector3<T>) -> bool {
+    v.iter().any(|&x| !x.is_finite() && !is_nan(x))
+}
+
+fn check_weights<T: RealField + Copy>(
+    weights: Option<&[T]>,
+    markers: usize,
+) -> Result<(), FitError> {
+    let Some(w) = weights else {
+        return Ok(());
+    };
+    if w.len() != markers {
+        return Err(FitError::LengthMismatch {
+            input: FitInput::Weights,
+            expected: markers,
+            got: w.len(),
+        });
+    }
+    let mut any_positive = false;
+    for (index, &wi) in w.iter().enumerate() {
+        if !wi.is_finite() {
+            return Err(FitError::NotFinite {
+                input: FitInput::Weights,
+                index,
+            });
+        }
+        if wi < T::zero() {
+            return Err(FitError::NegativeWeight { index });
+        }
+        any_positive |= wi > T::zero();
+    }
+    if any_positive {
+        Ok(())
+    } else {
+        Err(FitError::ZeroWeights)
+    }
+}
+
+/// Weighted centroid, weight sum and count of the reference markers selected by `used`.
+fn reference_centroid<T: RealField + Copy>(
+    reference: &[Vector3<T>],
+    weights: Option<&[T]>,
+    used: impl Fn(usize) -> bool,
+) -> (Vector3<T>, T, usize) {
+    let mut sum = Vector3::zeros();
+    let mut wsum = T::zero();
+    let mut n = 0;
+    for (i, r) in reference.iter().enumerate() {
+        if used(i) {
+            let w = weight(weights, i);
+            sum += r * w;
+            wsum += w;
+            n += 1;
+        }
+    }
+    (sum / wsum, wsum, n)
+}
+
+/// `σ₂ / σ₁` of the centred weighted cloud and `Σ wᵢ ‖r0ᵢ − c0‖²`: the eigenvalues of the
+/// scatter `C = Σ wᵢ (r0ᵢ − c0)(r0ᵢ − c0)ᵀ` are `σₖ²`.
+fn collinearity<T: RealField + Copy>(
+    reference: &[Vector3<T>],
+    weights: Option<&[T]>,
+    centroid: &Vector3<T>,
+    used: impl Fn(usize) -> bool,
+) -> (T, T) {
+    let mut scatter = Matrix3::zeros();
+    let mut scale = T::zero();
+    for (i, r) in reference.iter().enumerate() {
+        if used(i) {
+            let x = r - centroid;
+            scatter += x * x.transpose() * weight(weights, i);
+            scale = scale.max(r.amax());
+        }
+    }
+    let spread = scatter.trace();
+    let mut mu = scatter.symmetric_eigenvalues();
+    mu.as_mut_slice()
+        .sort_unstable_by(|a, b| b.partial_cmp(a).unwrap_or(core::cmp::Ordering::Equal));
+    // coincident markers: the spread is at the rounding level of the coordinates
+    let floor = scale * T::default_epsilon() * lit(64.0);
+    if mu[0].sqrt() <= floor || mu[0] <= T::zero() {
+        return (T::zero(), spread);
+    }
+    ((mu[1].max(T::zero()) / mu[0]).sqrt(), spread)
+}
+
+impl<'a, T: RealField + Copy> FitReference<'a, T> {
+    /// Validates the reference cloud and the weights and precomputes the frame-independent part of
+    /// the fit. Reference markers that are NaN are left out of every frame.
+    ///
+    /// # Errors
+    /// [`FitError::LengthMismatch`], [`FitError::NotFinite`] (an infinite coordinate, a NaN or
+    /// infinite weight), [`FitError::NegativeWeight`], [`FitError::ZeroWeights`],
+    /// [`FitError::TooFewMarkers`], [`FitError::Collinear`].
+    pub fn new(
+        reference: &'a [Vector3<T>],
+        weights: Option<&'a [T]>,
+        options: &FitOptions,
+    ) -> Result<Self, FitError> {
+        check_weights(weights, reference.len())?;
+        if let Some(index) = reference.iter().position(has_infinity) {
+            return Err(FitError::NotFinite {
+                input: FitInput::Reference,
+                index,
+            });
+        }
+        let used = |i: usize| weight(weights, i) > T::zero() && !has_nan(&reference[i]);
+        let (centroid, _, n) = reference_centroid(reference, weights, used);
+        if n < MIN_MARKERS {
+            return Err(FitError::TooFewMarkers {
+                needed: MIN_MARKERS,
+                got: n,
+            });
+        }
+        let (ratio, spread) = collinearity(reference, weights, &centroid, used);
+        if to_f64(ratio) < options.collinearity_tolerance {
+            return Err(FitError::Collinear {
+                ratio: to_f64(ratio),
+                tolerance: options.collinearity_tolerance,
+            });
+        }
+        Ok(Self {
+            reference,
+            weights,
+            options: *options,
+            dense: n == reference.len(),
+            centroid,
+            spread,
+            used: n,
+            collinearity: ratio,
+        })
+    }
+
+    /// The number of markers per frame.
+    #[inline]
+    #[must_use]
+    pub fn markers(&self) -> usize {
+        self.reference.len()
+    }
+
+    /// How many reference markers are usable (present, positive weight).
+    #[inline]
+    #[must_use]
+    pub fn markers_used(&self) -> usize {
+        self.used
+    }
+
+    /// `σ₂ / σ₁` of the centred, weighted reference cloud (see
+    /// [`FitOptions::collinearity_tolerance`]).
+    #[inline]
+    #[must_use]
+    pub fn collinearity(&self) -> T {
+        self.collinearity
+    }
+
+    /// Fits one frame. NaN coordinates mark missing markers; the frame is fitted from the others.
+    ///
+    /// `residuals_out`, if given, must have one entry per marker and receives
+    /// `‖rᵢ − (R r0ᵢ + t)‖` (NaN for missing markers; markers of weight zero are included).
+    ///
+    /// # Errors
+    /// [`FitError::LengthMismatch`], [`FitError::NotFinite`] (an infinite coordinate),
+    /// [`FitError::TooFewMarkers`] and [`FitError::Collinear`] (for the markers present in this
+    /// frame), [`FitError::Degenerate`].
+    pub fn fit(
+        &self,
+        current: &[Vector3<T>],
+        residuals_out: Option<&mut [T]>,
+    ) -> Result<FitReport<T>, FitError> {
+        let m = self.markers();
+        if current.len() != m {
+            return Err(FitError::LengthMismatch {
+                input: FitInput::Current,
+                expected: m,
+                got: current.len(),
+            });
+        }
+        if let Some(r) = &residuals_out
+            && r.len() != m
+        {
+            return Err(FitError::LengthMismatch {
+                input: FitInput::Residuals,
+                expected: m,
+                got: r.len(),
+            });
+        }
+        if let Some(index) = current.iter().position(has_infinity) {
+            return Err(FitError::NotFinite {
+                input: FitInput::Current,
+                index,
+            });
+        }
+        self.fit_unchecked(current, residuals_out)
+    }
+
+    /// [`FitReference::fit`] after the length and infinity checks.
+    fn fit_unchecked(
+        &self,
+        current: &[Vector3<T>],
+        residuals_out: Option<&mut [T]>,
+    ) -> Result<FitReport<T>, FitError> {
+        let complete = self.dense && !current.iter().any(has_nan);
+        if complete {
+            let (c, _, _) = reference_centroid(current, self.weights, |_| true);
+            self.solve(
+                current,
+                residuals_out,
+                |_| true,
+                self.centroid,
+                c,
+                self.spread,
+            )
+            .map(|mut report| {
+                report.collinearity = self.collinearity;
+                report
+            })
+        } else {
+            let reference = self.reference;
+            let weights = self.weights;
+            let used = |i: usize| {
+                weight(weights, i) > T::zero() && !has_nan(&reference[i]) && !has_nan(&current[i])
+            };
+            let (c0, _, n) = reference_centroid(reference, weights, used);
+            if n < MIN_MARKERS {
+                if let Some(r) = residuals_out {
+                    r.fill(nan::<T>());
+                }
+                return Err(FitError::TooFewMarkers {
+                    needed: MIN_MARKERS,
+                    got: n,
+                });
+            }
+            let (ratio, spread) = collinearity(reference, weights, &c0, used);
+            let tolerance = self.options.collinearity_tolerance;
+            if to_f64(ratio) < tolerance {
+                if let Some(r) = residuals_out {
+                    r.fill(nan::<T>());
+                }
+                return Err(FitError::Collinear {
+                    ratio: to_f64(ratio),
+                    tolerance,
+                });
+            }
+            let (c, _, _) = reference_centroid(current, weights, used);
+            self.solve(current, residuals_out, used, c0, c, spread)
+                .map(|mut report| {
+                    report.collinearity = ratio;
+                    report
+                })
+        }
+    }
+
+    /// The rotation, translation and residuals of one frame for the markers selected by `used`,
+    /// with reference centroid `c0`, current centroid `c` and reference spread `Σ wᵢ ‖r0ᵢ − c0‖²`.
+    fn solve(
+        &self,
+        current: &[Vector3<T>],
+        residuals_out: Option<&mut [T]>,
+        used: impl Fn(usize) -> bool,
+        c0: Vector3<T>,
+        c: Vector3<T>,
+        spread: T,
+    ) -> Result<FitReport<T>, FitError> {
+        // cross-covariance S = Σ wᵢ xᵢ yᵢᵀ, x = r0 − c0 (reference), y = r − c (current)
+        let mut s = Matrix3::zeros();
+        let mut spread_current = T::zero();
+        let mut wsum = T::zero();
+        let mut n = 0;
+        for (i, (r0, r)) in self.reference.iter().zip(current).enumerate() {
+            if used(i) {
+                let w = weight(self.weights, i);
+                let x = r0 - c0;
+                let y = (r - c) * w;
+                s += x * y.transpose();
+                spread_current += y.dot(&(r - c));
+                wsum += w;
+                n += 1;
+            }
+        }
+        let tolerance = self.options.collinearity_tolerance;
+        let rotation = match rotation_from_covariance(&s, (spread + spread_current) * lit(0.5)) {
+            Some(r) => r,
+            None => match kabsch(&s, lit(tolerance * tolerance)) {
+                Ok(r) => r,
+                Err(ratio) => {
+                    if let Some(r) = residuals_out {
+                        r.fill(nan::<T>());
+                    }
+                    return Err(FitError::Degenerate {
+                        ratio: to_f64(ratio),
+                        tolerance: tolerance * tolerance,
+                    });
+                }
+            },
+        };
+        let translation = c - rotation * c0;
+        // residuals eᵢ = rᵢ − (R r0ᵢ + t) = (rᵢ − c) − R (r0ᵢ − c0)
+        let mut sq = T::zero();
+        let reference = self.reference;
+        let mut out = residuals_out;
+        for (i, (r0, r)) in reference.iter().zip(current).enumerate() {
+            let e = (r - c) - rotation * (r0 - c0);
+            if used(i) {
+                sq += e.norm_squared() * weight(self.weights, i);
+            }
+            if let Some(out) = out.as_deref_mut() {
+                out[i] = e.norm();
+            }
+        }
+        let rms = (sq / wsum).sqrt();
+        Ok(FitReport {
+            rotation: Rotation3::from_matrix_unchecked(rotation),
+            translation,
+            rms,
+            markers_used: n,
+            collinearity: T::zero(),
+        })
+    }
+
+    /// Fits `N` frames against this reference. `current` holds `N · M` markers, frame-major
+    /// (`current[n * M + i]` is marker `i` of frame `n`), `N` is the length of the output slices.
+    /// Frames with missing (NaN) markers are fitted from the markers present; frames that cannot
+    /// be fitted are flagged in [`BatchOutput::status`] and get NaN outputs.
+    ///
+    /// # Errors
+    /// [`FitError::LengthMismatch`] for inconsistent slice lengths, [`FitError::NotFinite`] for an
+    /// infinite coordinate (index `n · M + i`; the outputs of earlier frames are written, later
+    /// ones are unspecified).
+    ///
+    /// # Examples
+    /// ```
+    /// use dualeuler_core::{BatchOutput, FitOptions, FitReference, FrameStatus};
+    /// use nalgebra::{Matrix3, Vector3};
+    /// let reference = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(30.0, 0.0, 0.0),
+    ///                  Vector3::new(0.0, 30.0, 0.0), Vector3::new(0.0, 0.0, 30.0)];
+    /// let mut current = Vec::new();
+    /// for n in 0..3 {
+    ///     current.extend(reference.iter().map(|r| r + Vector3::new(n as f64, 0.0, 0.0)));
+    /// }
+    /// current[5] = Vector3::repeat(f64::NAN); // frame 1 misses marker 1: fitted from the others
+    /// current[8] = Vector3::repeat(f64::NAN); // frame 2 misses two markers: invalid
+    /// current[9] = Vector3::repeat(f64::NAN);
+    /// let (mut rot, mut tr) = ([Matrix3::zeros(); 3], [Vector3::zeros(); 3]);
+    /// let (mut rms, mut status) = ([0.0; 3], [FrameStatus::Valid; 3]);
+    /// let fitter = FitReference::new(&reference, None, &FitOptions::default()).unwrap();
+    /// let summary = fitter.fit_batch(&current, BatchOutput {
+    ///     rotations: &mut rot, translations: &mut tr, rms: &mut rms, status: &mut status,
+    ///     residuals: None,
+    /// }).unwrap();
+    /// assert_eq!(summary.valid, 2);
+    /// assert_eq!(status[2], FrameStatus::TooFewMarkers);
+    /// assert!((tr[1] - Vector3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
+    /// ```
+    pub fn fit_batch(
+        &self,
+        current: &[Vector3<T>],
+        out: BatchOutput<'_, T>,
+    ) -> Result<BatchSummary, FitError> {
+        let m = self.markers();
+        let frames = out.rotations.len();
+        let check = |input, got: usize, expected: usize| {
+            if got == expected {
+                Ok(())
+            } else {
+                Err(FitError::LengthMismatch {
+                    input,
+                    expected,
+                    got,
+                })
+            }
+        };
+        check(FitInput::Current, current.len(), frames * m)?;
+        check(FitInput::Translations, out.translations.len(), frames)?;
+        check(FitInput::Rms, out.rms.len(), frames)?;
+        check(FitInput::Status, out.status.len(), frames)?;
+        if let Some(r) = &out.residuals {
+            check(FitInput::Residuals, r.len(), frames * m)?;
+        }
+        let BatchOutput {
+            rotations,
+            translations,
+            rms,
+            status,
+            mut residuals,
+        } = out;
+        let mut summary = BatchSummary::default();
+        for (n, frame) in current.chunks_exact(m).enumerate() {
+            let res = residuals.as_deref_mut().map(|r| &mut r[n * m..(n + 1) * m]);
+            // one pass for the centroid also detects NaN/∞ (the sum is then not finite)
+            let (cen, _, _) = reference_centroid(frame, self.weights, |_| true);
+            let result = if self.dense && cen.iter().all(|x| x.is_finite()) {
+                self.solve(frame, res, |_| true, self.centroid, cen, self.spread)
+                    .map(|mut report| {
+                        report.collinearity = self.collinearity;
+                        report
+                    })
+            } else {
+                if let Some(i) = frame.iter().position(has_infinity) {
+                    return Err(FitError::NotFinite {
+                        input: FitInput::Current,
+                        index: n * m + i,
+                    });
+                }
+                self.fit_unchecked(frame, res)
+            };
+            match result {
+                Ok(report) => {
+                    rotations[n] = *report.rotation.matrix();
+                    translations[n] = report.translation;
+                    rms[n] = report.rms;
+                    status[n] = FrameStatus::Valid;
+                    summary.valid += 1;
+                }
+                Err(e) => {
+                    rotations[n] = Matrix3::repeat(nan::<T>());
+                    translations[n] = Vector3::repeat(nan::<T>());
+                    rms[n] = nan::<T>();
+                    status[n] = match e {
+                        FitError::TooFewMarkers { .. } => {
+                            summary.too_few_markers += 1;
+                            FrameStatus::TooFewMarkers
+                        }
+                        FitError::Collinear { .. } => {
+                            summary.collinear += 1;
+                            FrameStatus::Collinear
+                        }
+                        _ => {
+                            summary.degenerate += 1;
+                            FrameStatus::Degenerate
+                        }
+                    };
+                    if let Some(r) = residuals.as_deref_mut() {
+                        r[n * m..(n + 1) * m].fill(nan::<T>());
+                    }
+                }
+            }
+        }
+        Ok(summary)
+    }
+}
+
+/// Fits the rigid motion `r ≈ R r0 + t` to one frame of markers by weighted least squares over
+/// proper rotations (conventions §7 `closed-form`).
+///
+/// `reference` and `current` have one entry per marker; NaN coordinates mark missing markers;
+/// `weights` (default all 1) must be finite, non-negative and not all zero; `residuals_out`, if
+/// given, receives `‖rᵢ − (R r0ᵢ + t)‖` per marker (NaN for missing ones). For many frames
+/// against one reference use [`FitReference`], which does the reference work once.
+///
+/// # Errors
+/// [`FitError`]: lengths, infinities, weights, too few or collinear markers, a degenerate frame.
+///
+/// # Examples
+/// ```
+/// use dualeuler_core::{fit_frame, FitOptions};
+/// use nalgebra::{Rotation3, Vector3};
+/// let reference = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(30.0, 0.0, 0.0),
+///                  Vector3::new(0.0, 30.0, 0.0)];
+/// let r = Rotation3::from_axis_angle(&Vector3::z_axis(), 3.0);
+/// let t = Vector3::new(1.0, -2.0, 0.5);
+/// let current = reference.map(|p| r * p + t);
+/// let mut residuals = [0.0; 3];
+/// let fit = fit_frame(&reference, &current, None, Some(&mut residuals), &FitOptions::default())
+///     .unwrap();
+/// assert!((fit.rotation.matrix() - r.matrix()).norm() < 1e-12);
+/// assert!((fit.translation - t).norm() < 1e-12);
+/// assert!(fit.rms < 1e-12 && residuals.iter().all(|&e| e < 1e-12));
+/// ```
+pub fn fit_frame<T: RealField + Copy>(
+    reference: &[Vector3<T>],
+    current: &[Vector3<T>],
+    weights: Option<&[T]>,
+    residuals_out: Option<&mut [T]>,
+    options: &FitOptions,
+) -> Result<FitReport<T>, FitError> {
+    if current.len() != reference.len() {
+        return Err(FitError::LengthMismatch {
+            input: FitInput::Current,
+            expected: reference.len(),
+            got: current.len(),
+        });
+    }
+    if let Some(index) = current.iter().position(has_infinity) {
+        return Err(FitError::NotFinite {
+            input: FitInput::Current,
+            index,
+        });
+    }
+    FitReference::new(reference, weights, options)?.fit(current, residuals_out)
+}
+
+/// [`FitReference::fit_batch`] with a fresh [`FitReference`].
+///
+/// # Errors
+/// Those of [`FitReference::new`] and [`FitReference::fit_batch`].
+pub fn fit_batch<T: RealField + Copy>(
+    reference: &[Vector3<T>],
+    current: &[Vector3<T>],
+    weights: Option<&[T]>,
+    out: BatchOutput<'_, T>,
+    options: &FitOptions,
+) -> Result<BatchSummary, FitError> {
+    FitReference::new(reference, weights, options)?.fit_batch(current, out)
+}
+
+/// Horn's key matrix (Horn 1987, Eq. 4.8 ff.) of the cross-covariance `S = Σ wᵢ xᵢ yᵢᵀ`
+/// (`S_ab = Σ wᵢ x_a y_b`): its largest eigenvalue is `max_R tr(R S)` and its eigenvector the
+/// unit quaternion `(w, x, y, z)` of that `R`.
+fn key_matrix<T: RealField + Copy>(s: &Matrix3<T>) -> Matrix4<T> {
+    let (sxx, sxy, sxz) = (s[(0, 0)], s[(0, 1)], s[(0, 2)]);
+    let (syx, syy, syz) = (s[(1, 0)], s[(1, 1)], s[(1, 2)]);
+    let (szx, szy, szz) = (s[(2, 0)], s[(2, 1)], s[(2, 2)]);
+    let (a, b, cc, d) = (syz - szy, szx - sxz, sxy - syx, sxx + syy + szz);
+    Matrix4::new(
+        d,
+        a,
+        b,
+        cc,
+        a,
+        sxx - syy - szz,
+        sxy + syx,
+        szx + sxz,
+        b,
+        sxy + syx,
+        -sxx + syy - szz,
+        syz + szy,
+        cc,
+        szx + sxz,
+        syz + szy,
+        -sxx - syy + szz,
+    )
+}
+
+/// Determinant and adjugate of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and
+/// 2–3 (`A · adj(A) = det(A) I`).
+fn det_adjugate<T: RealField + Copy>(a: &Matrix4<T>) -> (T, Matrix4<T>) {
+    let m = |i, j| a[(i, j)];
+    let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
+    let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
+    let s2 = m(0, 0) * m(1, 3) - m(1, 0) * m(0, 3);
+    let s3 = m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2);
+    let s4 = m(0, 1) * m(1, 3) - m(1, 1) * m(0, 3);
+    let s5 = m(0, 2) * m(1, 3) - m(1, 2) * m(0, 3);
+    let c5 = m(2, 2) * m(3, 3) - m(3, 2) * m(2, 3);
+    let c4 = m(2, 1) * m(3, 3) - m(3, 1) * m(2, 3);
+    let c3 = m(2, 1) * m(3, 2) - m(3, 1) * m(2, 2);
+    let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
+    let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
+    let c0 = m(2, 0) * m(3, 1) - m(3, 0) * m(2, 1);
+    let det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0;
+    let adj = Matrix4::new(
+        m(1, 1) * c5 - m(1, 2) * c4 + m(1, 3) * c3,
+        -m(0, 1) * c5 + m(0, 2) * c4 - m(0, 3) * c3,
+        m(3, 1) * s5 - m(3, 2) * s4 + m(3, 3) * s3,
+        -m(2, 1) * s5 + m(2, 2) * s4 - m(2, 3) * s3,
+        -m(1, 0) * c5 + m(1, 2) * c2 - m(1, 3) * c1,
+        m(0, 0) * c5 - m(0, 2) * c2 + m(0, 3) * c1,
+        -m(3, 0) * s5 + m(3, 2) * s2 - m(3, 3) * s1,
+        m(2, 0) * s5 - m(2, 2) * s2 + m(2, 3) * s1,
+        m(1, 0) * c4 - m(1, 1) * c2 + m(1, 3) * c0,
+        -m(0, 0) * c4 + m(0, 1) * c2 - m(0, 3) * c0,
+        m(3, 0) * s4 - m(3, 1) * s2 + m(3, 3) * s0,
+        -m(2, 0) * s4 + m(2, 1) * s2 - m(2, 3) * s0,
+        -m(1, 0) * c3 + m(1, 1) * c1 - m(1, 2) * c0,
+        m(0, 0) * c3 - m(0, 1) * c1 + m(0, 2) * c0,
+        -m(3, 0) * s3 + m(3, 1) * s1 - m(3, 2) * s0,
+        m(2, 0) * s3 - m(2, 1) * s1 + m(2, 2) * s0,
+    );
+    (det, adj)
+}
+
+/// The rotation maximising `tr(R S)` by QCP, or `None` when the largest eigenvalue of the key
+/// matrix is too close to the next one for the adjugate eigenvector to be accurate (the caller
+/// then uses [`kabsch`]). `bound` is an upper bound of the largest eigenvalue
+/// (`(Σ w‖x‖² + Σ w‖y‖²)/2`, Cauchy–Schwarz; exact on noise-free data).
+fn rotation_from_covariance<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> Option<Matrix3<T>> {
+    let n = key_matrix(s);
+    // characteristic polynomial of N (trace 0; Theobald 2005, Eq. 5–8):
+    // P(λ) = λ⁴ + c₂ λ² + c₁ λ + c₀, c₂ = −2 ‖S‖²_F, c₁ = −8 det S, c₀ = det N
+    let fro2 = s.norm_squared();
+    let c2 = -lit::<T>(2.0) * fro2;
+    let c1 = -lit::<T>(8.0) * s.determinant();
+    let (c0, _) = det_adjugate(&n);
+    // λ_max = σ₁ + σ₂ ± σ₃ ≤ √3 ‖S‖_F as well
+    let mut lambda = bound.min((lit::<T>(3.0) * fro2).sqrt());
+    if lambda <= T::zero() {
+        return None;
+    }
+    // Newton from above converges monotonically: P is convex and increasing right of its
+    // largest root
+    let tol = T::default_epsilon() * lit(4.0);
+    for _ in 0..50 {
+        let l2 = lambda * lambda;
+        let p = (l2 + c2) * l2 + c1 * lambda + c0;
+        let dp = (lit::<T>(4.0) * l2 + lit::<T>(2.0) * c2) * lambda + c1;
+        if dp <= T::zero() {
+            break;
+        }
+        let step = p / dp;
+        lambda -= step;
+        if step.abs() <= tol * lambda.abs() {
+            break;
+        }
+    }
+    // eigenvector: adj(N − λI) = Π_{j≠1}(λⱼ − λ) q qᵀ, take its largest column
+    let (_, adj) = det_adjugate(&(n - Matrix4::identity() * lambda));
+    let (mut best, mut norm2) = (0, T::zero());
+    for j in 0..4 {
+        let v = adj.column(j).norm_squared();
+        if v > norm2 {
+            (best, norm2) = (j, v);
+        }
+    }
+    // ‖column‖ ≥ |Π(λⱼ − λ)|/2: accept only well-separated largest eigenvalues
+    let l3 = lambda * lambda * lambda;
+    let threshold = l3 * lit(1e-2);
+    // written so that NaN also falls back
+    let separated = norm2 > threshold * threshold;
+    if !separated {
+        return None;
+    }
+    let q: Vector4<T> = adj.column(best).into_owned();
+    Some(quaternion_to_matrix(&q))
+}
+
+/// The rotation matrix of the (not necessarily normalised) quaternion `(w, x, y, z)`.
+fn quaternion_to_matrix<T: RealField + Copy>(q: &Vector4<T>) -> Matrix3<T> {
+    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
+    let inv = T::one() / q.norm_squared();
+    let two = lit::<T>(2.0) * inv;
+    Matrix3::new(
+        (w * w + x * x - y * y - z * z) * inv,
+        (x * y - w * z) * two,
+        (x * z + w * y) * two,
+        (x * y + w * z) * two,
+        (w * w - x * x + y * y - z * z) * inv,
+        (y * z - w * x) * two,
+        (x * z - w * y) * two,
+        (y * z + w * x) * two,
+        (w * w - x * x - y * y + z * z) * inv,
+    )
+}
+
+/// The rotation maximising `tr(R S)` by the SVD `S = U Σ Vᵀ` (Kabsch): `R = V diag(1, 1, d) Uᵀ`,
+/// `d = sign det(V Uᵀ)` (reflection guard). `Err(ratio)` when `(σ₂ + d σ₃)/σ₁ < tolerance`, where
+/// the maximiser is not unique.
+fn kabsch<T: RealField + Copy>(s: &Matrix3<T>, tolerance: T) -> Result<Matrix3<T>, T> {
+    let svd = s.svd(true, true);
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return Err(T::zero());
+    };
+    let sv = svd.singular_values;
+    let mut order = [0, 1, 2];
+    order.sort_unstable_by(|&a, &b| {
+        sv[b]
+            .partial_cmp(&sv[a])
+            .unwrap_or(core::cmp::Ordering::Equal)
+    });
+    let vu = v_t.transpose() * u.transpose();
+    let d = if vu.determinant() < T::zero() {
+        -T::one()
+    } else {
+        T::one()
+    };
+    let (s1, s2, s3) = (sv[order[0]], sv[order[1]], sv[order[2]]);
+    let ratio = if s1 > T::zero() {
+        (s2 + d * s3) / s1
+    } else {
+        T::zero()
+    };
+    let unique = ratio >= tolerance; // NaN is not unique
+    if !unique {
+        return Err(ratio);
+    }
+    let mut dm = Matrix3::identity();
+    dm[(order[2], order[2])] = d;
+    Ok(v_t.transpose() * dm * u.transpose())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn adjugate_is_determinant_times_inverse() {
+        let a = Matrix4::new(
+            4.0, 1.0, -2.0, 0.5, 1.0, 3.0, 0.2, -1.0, -2.0, 0.2, 5.0, 0.3, 0.5, -1.0, 0.3, 2.0,
+        );
+        let (det, adj) = det_adjugate(&a);
+        approx::assert_relative_eq!(det, a.determinant(), epsilon = 1e-12);
+        approx::assert_relative_eq!(a * adj, Matrix4::identity() * det, epsilon = 1e-11);
+    }
+
+    #[test]
+    fn characteristic_polynomial_coefficients() {
+        let s = Matrix3::new(3.0, 0.4, -0.2, 0.1, 2.0, 0.7, -0.5, 0.3, 1.0);
+        let n = key_matrix(&s);
+        // P(λ) = det(N − λI) at a few λ against the closed-form coefficients
+        for &l in &[-2.0, 0.5, 3.0] {
+            let direct = (n - Matrix4::identity() * l).determinant();
+            let (c0, _) = det_adjugate(&n);
+            let p = l * l * l * l - 2.0 * s.norm_squared() * l * l - 8.0 * s.determinant() * l + c0;
+            approx::assert_relative_eq!(direct, p, epsilon = 1e-10);
+        }
+    }
+
+    #[test]
+    fn qcp_equals_kabsch() {
+        let s = Matrix3::new(3.0, 0.4, -0.2, 0.1, 2.0, 0.7, -0.5, 0.3, 1.0);
+        let bound = 10.0;
+        let q = rotation_from_covariance(&s, bound).unwrap();
+        let k = kabsch(&s, 1e-4).unwrap();
+        approx::assert_relative_eq!(q, k, epsilon = 1e-13);
+    }
+}
