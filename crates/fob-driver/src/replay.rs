@@ -145,10 +145,13 @@ impl Replay {
         for item in d.push(&self.data[listed..]) {
             sink(time, item);
         }
+        let dropped_before = d.stats().dropped_bytes;
         for item in d.finish() {
             sink(time, item);
         }
-        let trailing_bytes = d.pending_bytes();
+        // Bytes of the cut last record: dropped at the end of input, or still pending.
+        let trailing_bytes =
+            (d.stats().dropped_bytes - dropped_before) as usize + d.pending_bytes();
         let summary = ReplaySummary {
             records: records.len() as u64,
             truncated: trailing_bytes > 0 || unlisted > 0 || self.sidecar_claims_more(),

@@ -1,0 +1,244 @@
+//! Capture and replay: a committed capture (`tests/data/group3.bin` + `.meta`) decodes to
+//! exactly the rows an independent Python decoder (`tools/fob_decode.py`) wrote to
+//! `tests/data/group3.expected.csv`; the Flock stream path over a `Replay` yields the same
+//! records; a live capture replays to what was received; truncated files say so.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use fob_driver::capture::{CaptureHeader, CaptureWriter, sidecar_path};
+use fob_driver::codec::Layout;
+use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, Pose, Scripted, VirtualPort};
+use fob_driver::record::EulerAngles;
+use fob_driver::{Flock, Options, RecordFormat, Replay, TimedRecord, Transport};
+use nalgebra::Vector3;
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fob-driver-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join("capture.bin")
+}
+
+/// Slow sinusoids about a working point, different per Bird (shank, foot, stylus-like).
+fn motion() -> Scripted<impl FnMut(u8, Duration) -> Pose + Send> {
+    Scripted(|bird: u8, t: Duration| {
+        let s = t.as_secs_f64();
+        let b = f64::from(bird);
+        Pose::new(
+            Vector3::new(
+                300.0 + 40.0 * (1.3 * s + b).sin(),
+                -120.0 + 60.0 * b,
+                150.0 + 25.0 * (0.7 * s).cos(),
+            ),
+            EulerAngles {
+                azimuth: (20.0 * b + 30.0 * (0.9 * s).sin()).to_radians(),
+                elevation: (15.0 * (1.1 * s + b).sin()).to_radians(),
+                roll: (-10.0 + 40.0 * (0.5 * s).sin()).to_radians(),
+            },
+        )
+    })
+}
+
+/// Regenerate the committed capture (deterministic: virtual clock, seeded noise). Run
+/// with `cargo test -p fob-driver --test replay_capture -- --ignored`, then
+/// `python tools/fob_decode.py tests/data/group3.bin > tests/data/group3.expected.csv`.
+#[test]
+#[ignore = "regenerates tests/data/group3.*"]
+fn regenerate_committed_capture() {
+    let mut cfg = EmulatorConfig::flock(3);
+    cfg.noise = NoiseModel::manual();
+    cfg.seed = 2002;
+    let port = VirtualPort::new(Emulator::new(cfg, Box::new(motion())));
+    let mut f = Flock::new(port, Options::default());
+    f.identify().unwrap();
+    f.auto_configure(3).unwrap();
+    f.set_format(1, RecordFormat::PositionAngles).unwrap();
+    f.set_button_mode(1, true).unwrap();
+    f.set_format(2, RecordFormat::PositionMatrix).unwrap();
+    f.set_format(3, RecordFormat::PositionQuaternion).unwrap();
+    f.set_group_mode(true).unwrap();
+    let header = CaptureHeader {
+        baud: 115_200,
+        rate_hz: 103.3,
+        master: 1,
+        layout: Layout::group(f.birds().to_vec()),
+        quaternion: Options::default().quaternion,
+    };
+    drop(f.stream().unwrap());
+    let bin = data("group3.bin");
+    let mut w = CaptureWriter::create(&bin, &header).unwrap();
+    let port = f.transport_mut();
+    let t0 = port.now();
+    let mut raw = Vec::new();
+    while raw.len() < 60 * header.layout.cycle_len() {
+        let mut buf = [0u8; 64];
+        if let Ok(n) = std::io::Read::read(port, &mut buf) {
+            raw.extend_from_slice(&buf[..n]);
+        }
+    }
+    // Corruption a real link shows: line noise between cycles, an overrun that drops
+    // three bytes inside Bird 2's record, and a crash that cuts the last record.
+    let cycle = header.layout.cycle_len();
+    raw.splice(20 * cycle..20 * cycle, [0x00, 0x13, 0x7F, 0x22]);
+    let cut = 40 * cycle + 4 + 13 + 5;
+    raw.drain(cut..cut + 3);
+    raw.truncate(raw.len() - 7);
+    let mut t = Duration::ZERO;
+    let mut k = 0;
+    let sizes = [7usize, 23, 13, 1, 40, 9, 31, 2];
+    let mut i = 0;
+    while k < raw.len() {
+        let n = sizes[i % sizes.len()].min(raw.len() - k);
+        i += 1;
+        t += Duration::from_micros(870 * n as u64);
+        w.chunk(&raw[k..k + n], t0 + t).unwrap();
+        k += n;
+    }
+    // No closing line: the session "crashed".
+}
+
+fn parse_csv(path: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).expect("expected CSV (see tools/fob_decode.py)");
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+fn f(s: &str) -> f64 {
+    s.parse().unwrap()
+}
+
+#[test]
+fn committed_capture_matches_independent_decoder() {
+    let replay = Replay::open(data("group3.bin")).unwrap();
+    let out = replay.decode(Options::default());
+    let rows = parse_csv(&data("group3.expected.csv"));
+    assert_eq!(out.records.len(), rows.len(), "record count");
+    assert_eq!(
+        out.records.len(),
+        178,
+        "60 cycles of 3, less two lost to corruption"
+    );
+    assert!(
+        out.summary.truncated,
+        "no closing line and a cut last record"
+    );
+    assert!(out.summary.trailing_bytes > 0);
+    assert!(!out.errors.is_empty());
+    for (k, (r, row)) in out.records.iter().zip(&rows).enumerate() {
+        let rec = &r.record;
+        assert!((r.time.as_secs_f64() - f(&row[0])).abs() < 1e-9, "time {k}");
+        assert_eq!(rec.bird.to_string(), row[1], "bird {k}");
+        assert_eq!(
+            rec.address.map(|a| a.to_string()).unwrap_or_default(),
+            row[2]
+        );
+        assert_eq!(
+            rec.button.map(|a| a.to_string()).unwrap_or_default(),
+            row[3]
+        );
+        let words: Vec<String> = rec.raw.as_slice().iter().map(|w| w.to_string()).collect();
+        assert_eq!(&words[..], &row[5..5 + words.len()], "words {k}");
+        let p = rec.position.unwrap();
+        for i in 0..3 {
+            assert!((p[i] - f(&row[17 + i])).abs() < 1e-9, "position {k}");
+        }
+        let rs = rec.rotation().unwrap();
+        // Matrix records are re-orthonormalised in Rust and used raw in Python.
+        let tol = if rec.matrix.is_some() { 1e-3 } else { 1e-9 };
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = f(&row[20 + 3 * i + j]);
+                assert!((rs[(i, j)] - want).abs() < tol, "R[{i},{j}] of record {k}");
+            }
+        }
+    }
+}
+
+fn same(a: &[TimedRecord], b: &[TimedRecord]) {
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x.time, y.time);
+        assert_eq!(x.record.bird, y.record.bird);
+        assert_eq!(x.record.raw, y.record.raw);
+    }
+}
+
+#[test]
+fn flock_over_replay_yields_the_same_records() {
+    let replay = Replay::open(data("group3.bin")).unwrap();
+    let direct = replay.decode(Options::default()).records;
+    let mut f = replay.into_flock(Options::default());
+    let streamed: Vec<TimedRecord> = f.stream().unwrap().filter_map(|r| r.ok()).collect();
+    same(&direct, &streamed);
+    assert_eq!(
+        f.transport().written(),
+        b"@",
+        "the driver's command went to the replay"
+    );
+}
+
+#[test]
+fn live_capture_replays_to_what_was_received() {
+    let bin = scratch("live");
+    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(motion())));
+    let mut f = Flock::new(port, Options::default());
+    f.identify().unwrap();
+    f.auto_configure(2).unwrap();
+    f.set_format(2, RecordFormat::Quaternion).unwrap();
+    f.set_group_mode(true).unwrap();
+    f.start_capture(&bin, 115_200, 103.3).unwrap();
+    let live: Vec<TimedRecord> = f.stream().unwrap().take(200).map(|r| r.unwrap()).collect();
+    let tail = f.stop().unwrap();
+    f.finish_capture().unwrap();
+    let out = Replay::open(&bin).unwrap().decode(Options::default());
+    assert!(!out.summary.truncated, "{:?}", out.summary);
+    let mut all = live.clone();
+    all.extend(tail);
+    // The capture holds everything received, the stop reply included.
+    same(&all, &out.records[..all.len()]);
+    let sidecar = std::fs::read_to_string(sidecar_path(&bin)).unwrap();
+    assert!(sidecar.contains("bird 2 quaternion"));
+}
+
+#[test]
+fn truncated_capture_replays_up_to_its_last_complete_record() {
+    let full = Replay::open(data("group3.bin"))
+        .unwrap()
+        .decode(Options::default());
+    let bin = scratch("trunc");
+    let bytes = std::fs::read(data("group3.bin")).unwrap();
+    let meta = std::fs::read_to_string(data("group3.meta")).unwrap();
+    // Cut the .bin in the middle of a record and the sidecar in the middle of a line.
+    let keep = bytes.len() / 2 + 5;
+    std::fs::write(&bin, &bytes[..keep]).unwrap();
+    std::fs::write(sidecar_path(&bin), &meta[..meta.len() * 3 / 4]).unwrap();
+    let out = Replay::open(&bin).unwrap().decode(Options::default());
+    assert!(out.summary.truncated);
+    assert!(out.records.len() < full.records.len());
+    assert!(out.records.len() > full.records.len() / 3);
+    same(
+        &out.records[..out.records.len() - 1],
+        &full.records[..out.records.len() - 1],
+    );
+}
+
+#[test]
+fn garbage_sidecar_is_a_typed_error() {
+    let bin = scratch("bad");
+    std::fs::write(&bin, [0x80u8, 0, 0]).unwrap();
+    std::fs::write(sidecar_path(&bin), "not a capture\n").unwrap();
+    assert!(matches!(
+        Replay::open(&bin),
+        Err(fob_driver::Error::BadCapture(_))
+    ));
+    std::fs::remove_file(sidecar_path(&bin)).unwrap();
+    assert!(matches!(Replay::open(&bin), Err(fob_driver::Error::Io(_))));
+}
