@@ -126,10 +126,10 @@ pub fn validate_rotation<T: RealField + Copy>(
     if r.iter().any(|x| !x.is_finite()) {
         return Err(RotationError::NotFinite);
     }
-    let error = (r.transpose() * r - Matrix3::identity()).norm();
-    if error > tolerance {
+    let error2 = (r.transpose() * r - Matrix3::identity()).norm_squared();
+    if error2 > tolerance * tolerance {
         return Err(RotationError::NotOrthogonal {
-            error: to_f64(error),
+            error: to_f64(error2.sqrt()),
             tolerance: to_f64(tolerance),
         });
     }
@@ -137,7 +137,7 @@ pub fn validate_rotation<T: RealField + Copy>(
         return Err(RotationError::Reflection);
     }
     let rounding = T::default_epsilon() * nalgebra::convert(64.0);
-    Ok(if error <= rounding {
+    Ok(if error2 <= rounding * rounding {
         *r
     } else {
         nearest_rotation(r)

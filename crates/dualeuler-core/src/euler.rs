@@ -182,6 +182,43 @@ pub struct DualEulerExtraction<T: RealField + Copy> {
     pub unrepresented: Vector3<T>,
 }
 
+/// Read access to the entries of a (dual) rotation matrix: the kernels read only the five
+/// entries a convention needs, so a dual part that is computed on demand costs five entries,
+/// not nine.
+trait Entries<S> {
+    fn at(&self, row: usize, col: usize) -> S;
+}
+
+impl<S: nalgebra::Scalar + Copy> Entries<S> for Matrix3<S> {
+    #[inline(always)]
+    fn at(&self, row: usize, col: usize) -> S {
+        self[(row, col)]
+    }
+}
+
+impl<T: RealField + Copy> Entries<Dual<T>> for DualMatrix3<T> {
+    #[inline(always)]
+    fn at(&self, row: usize, col: usize) -> Dual<T> {
+        Dual::new(self.real[(row, col)], self.dual[(row, col)])
+    }
+}
+
+/// The dual matrix `R + ε [t]× R` of a rigid motion with its dual entries made on demand.
+struct RigidMotion<'a, T: RealField + Copy> {
+    rotation: &'a Matrix3<T>,
+    translation: &'a Vector3<T>,
+}
+
+impl<T: RealField + Copy> Entries<Dual<T>> for RigidMotion<'_, T> {
+    #[inline(always)]
+    fn at(&self, row: usize, col: usize) -> Dual<T> {
+        // ([t]× R)[row][col] = (t × R e_col)[row] = t[row+1] R[row+2][col] − t[row+2] R[row+1][col]
+        let (r, t) = (self.rotation, self.translation);
+        let (p, q) = ((row + 1) % 3, (row + 2) % 3);
+        Dual::new(r[(row, col)], t[p] * r[(q, col)] - t[q] * r[(p, col)])
+    }
+}
+
 /// The parity of the axis pair `(i, j)`: +1 when `j` follows `i` cyclically (x→y→z→x).
 #[inline]
 fn parity<T: RealField + Copy>(i: usize, j: usize) -> T {
@@ -192,21 +229,37 @@ fn parity<T: RealField + Copy>(i: usize, j: usize) -> T {
     }
 }
 
-/// The conditioning figure and the middle angle of an intrinsic sequence from the real part.
+/// The conditioning figure of an intrinsic sequence: `cos β` (Tait–Bryan) or `sin β` (proper
+/// Euler), both ≥ 0 in the canonical range.
 ///
-/// Tait–Bryan `R = Rᵢ(α) Rⱼ(β) Rₖ(γ)`: `R[i][k] = ±sin β`, `hypot(R[i][i], R[i][j]) = cos β`.
-/// Proper Euler `R = Rᵢ(α) Rⱼ(β) Rᵢ(γ)`: `R[i][i] = cos β`, `hypot(R[i][j], R[i][m]) = sin β`.
-/// Using atan2 of both keeps β accurate near the lock, where asin/acos lose half the digits.
+/// Tait–Bryan `R = Rᵢ(α) Rⱼ(β) Rₖ(γ)`: `R[i][k] = ±sin β`, `√(R[i][i]² + R[i][j]²) = cos β`.
+/// Proper Euler `R = Rᵢ(α) Rⱼ(β) Rᵢ(γ)`: `R[i][i] = cos β`, `√(R[i][j]² + R[i][l]²) = sin β`.
+/// Entries of a rotation are bounded by 1, so the plain square root cannot overflow (no hypot).
 #[inline(always)]
-fn middle_angle<F: RealField + Copy, S: DualNum<F>>(m: &Matrix3<S>, axes: [usize; 3]) -> (S, S) {
+fn conditioning<F: RealField + Copy, S: DualNum<F>>(m: &impl Entries<S>, axes: [usize; 3]) -> S {
+    let (i, j, k) = (axes[0], axes[1], axes[2]);
+    let other = if i == k { 3 - i - j } else { j };
+    let (a, b) = if i == k {
+        (m.at(i, j), m.at(i, other))
+    } else {
+        (m.at(i, i), m.at(i, other))
+    };
+    (a * a + b * b).sqrt()
+}
+
+/// The middle angle from the conditioning figure: atan2 of both sine and cosine keeps β
+/// accurate near the lock, where asin/acos lose half the digits.
+#[inline(always)]
+fn middle_angle<F: RealField + Copy, S: DualNum<F>>(
+    m: &impl Entries<S>,
+    axes: [usize; 3],
+    conditioning: S,
+) -> S {
     let (i, j, k) = (axes[0], axes[1], axes[2]);
     if i == k {
-        let l = 3 - i - j;
-        let sin_b = m[(i, j)].hypot(m[(i, l)]);
-        (sin_b, sin_b.atan2(m[(i, i)]))
+        conditioning.atan2(m.at(i, i))
     } else {
-        let cos_b = m[(i, i)].hypot(m[(i, j)]);
-        (cos_b, (m[(i, k)] * parity::<F>(i, j)).atan2(cos_b))
+        (m.at(i, k) * parity::<F>(i, j)).atan2(conditioning)
     }
 }
 
@@ -218,19 +271,22 @@ fn middle_angle<F: RealField + Copy, S: DualNum<F>>(m: &Matrix3<S>, axes: [usize
 /// Proper Euler (`l` the remaining axis): `α = atan2(R[j][i], −e R[l][i])`,
 /// `γ = atan2(R[i][j], e R[i][l])`.
 #[inline(always)]
-fn outer_angles<F: RealField + Copy, S: DualNum<F>>(m: &Matrix3<S>, axes: [usize; 3]) -> (S, S) {
+fn outer_angles<F: RealField + Copy, S: DualNum<F>>(
+    m: &impl Entries<S>,
+    axes: [usize; 3],
+) -> (S, S) {
     let (i, j, k) = (axes[0], axes[1], axes[2]);
     let e = parity::<F>(i, j);
     if i == k {
         let l = 3 - i - j;
         (
-            m[(j, i)].atan2(-m[(l, i)] * e),
-            m[(i, j)].atan2(m[(i, l)] * e),
+            m.at(j, i).atan2(-m.at(l, i) * e),
+            m.at(i, j).atan2(m.at(i, l) * e),
         )
     } else {
         (
-            (-m[(j, k)] * e).atan2(m[(k, k)]),
-            (-m[(i, j)] * e).atan2(m[(i, i)]),
+            (-m.at(j, k) * e).atan2(m.at(k, k)),
+            (-m.at(i, j) * e).atan2(m.at(i, i)),
         )
     }
 }
@@ -251,16 +307,17 @@ fn indices(sequence: Sequence) -> [usize; 3] {
     sequence.axes().map(Axis::index)
 }
 
-/// Extracts the Euler angles of a rotation matrix (real or dual) for an intrinsic sequence,
-/// returning `(angles, conditioning)`; the caller handles the lock.
+/// The Euler angles of a rotation matrix (real or dual) for an intrinsic sequence away from
+/// the lock, given its conditioning figure.
 #[inline(always)]
 fn intrinsic_angles<F: RealField + Copy, S: DualNum<F>>(
-    m: &Matrix3<S>,
+    m: &impl Entries<S>,
     axes: [usize; 3],
-) -> ([S; 3], F) {
-    let (conditioning, b) = middle_angle(m, axes);
+    conditioning: S,
+) -> [S; 3] {
+    let b = middle_angle(m, axes, conditioning);
     let (a, c) = outer_angles(m, axes);
-    ([half_open(a), b, half_open(c)], conditioning.re())
+    [half_open(a), b, half_open(c)]
 }
 
 /// The locked case for an intrinsic sequence `Rᵢ(α) Rⱼ(β) Rₖ(γ)` (conventions §6): the middle
@@ -276,7 +333,7 @@ fn intrinsic_locked<T: RealField + Copy>(
 ) -> ([T; 3], [T; 3], Vector3<T>) {
     let axes = indices(sequence);
     let [first, second, third] = sequence.axes();
-    let (_, b) = middle_angle(r, axes);
+    let b = middle_angle(r, axes, conditioning(r, axes));
     let rb = elementary_rotation(second, b);
     let e = |axis: Axis| Vector3::ith(axis.index(), T::one());
     let (angles, u_a, u_b) = if zero_first {
@@ -321,26 +378,51 @@ fn nearest_angle_about<T: RealField + Copy>(axis: Axis, m: &Matrix3<T>) -> T {
 /// ```
 /// use dualeuler_core::{compose, extract, ExtractOptions, Sequence};
 /// let seq: Sequence = "zxz".parse().unwrap();
-/// let m = compose(seq, [0.1, 0.2, 0.3], [4.0, 5.0, 6.0]);
+/// let m = compose(seq, [0.1, 0.2, 0.3], [4.0, 5.0, 6.0f64]);
 /// let e = extract(seq, &m, &ExtractOptions::default());
 /// assert!((e.angles.displacements()[1] - 5.0).abs() < 1e-12);
 /// ```
+#[inline(always)]
 #[must_use]
 pub fn extract<T: RealField + Copy>(
     sequence: Sequence,
     m: &DualMatrix3<T>,
     options: &ExtractOptions<T>,
 ) -> DualEulerExtraction<T> {
+    extract_entries(sequence, &m.real, m, || m.translation(), options)
+}
+
+/// [`extract`] of the motion `x ↦ R x + t`, with the dual entries `[t]× R` made on demand.
+#[inline(always)]
+fn extract_rigid<T: RealField + Copy>(
+    sequence: Sequence,
+    rotation: &Matrix3<T>,
+    translation: &Vector3<T>,
+    options: &ExtractOptions<T>,
+) -> DualEulerExtraction<T> {
+    let motion = RigidMotion {
+        rotation,
+        translation,
+    };
+    extract_entries(sequence, rotation, &motion, || *translation, options)
+}
+
+/// The extraction over any source of dual entries; `translation` is needed only when locked.
+#[inline(always)]
+fn extract_entries<T: RealField + Copy>(
+    sequence: Sequence,
+    rotation: &Matrix3<T>,
+    entries: &impl Entries<Dual<T>>,
+    translation: impl FnOnce() -> Vector3<T>,
+    options: &ExtractOptions<T>,
+) -> DualEulerExtraction<T> {
     let intrinsic = sequence.to_intrinsic();
     let axes = indices(intrinsic);
-    let (_, conditioning) = intrinsic_angles::<T, T>(&m.real, axes);
-    let (angles, locked, unrepresented) = if conditioning < options.lock_threshold {
-        let (angles, displacements, rest) = intrinsic_locked(
-            &m.real,
-            &m.translation(),
-            intrinsic,
-            sequence.frame() == Frame::Extrinsic,
-        );
+    let kappa = conditioning::<T, T>(rotation, axes);
+    let (angles, locked, unrepresented) = if kappa < options.lock_threshold {
+        let zero_first = sequence.frame() == Frame::Extrinsic;
+        let (angles, displacements, rest) =
+            intrinsic_locked(rotation, &translation(), intrinsic, zero_first);
         (
             core::array::from_fn(|k| Dual::new(angles[k], displacements[k])),
             true,
@@ -348,15 +430,15 @@ pub fn extract<T: RealField + Copy>(
         )
     } else {
         // the real formulas in dual arithmetic give the translations as the dual parts
-        let (angles, _) = intrinsic_angles::<T, Dual<T>>(&m.to_dual_entries(), axes);
-        (angles, false, Vector3::zeros())
+        let c = conditioning::<T, Dual<T>>(entries, axes);
+        (intrinsic_angles(entries, axes, c), false, Vector3::zeros())
     };
     DualEulerExtraction {
         angles: EulerAngles {
             sequence,
             angles: in_sequence_order(sequence, angles),
         },
-        conditioning,
+        conditioning: kappa,
         locked,
         unrepresented,
     }
@@ -488,6 +570,37 @@ impl fmt::Display for BatchError {
 
 impl core::error::Error for BatchError {}
 
+/// Evaluates `$body` with `$s` a compile-time constant equal to `$sequence`, so that in hot
+/// loops the axis-index arithmetic of the kernels folds away (one specialised loop per
+/// convention).
+macro_rules! with_constant_sequence {
+    ($sequence:expr, |$s:ident| $body:expr) => {
+        with_constant_sequence!(@arms $sequence, $s, $body,
+            [X Y Z, X Z Y, Y X Z, Y Z X, Z X Y, Z Y X, X Y X, X Z X, Y X Y, Y Z Y, Z X Z, Z Y Z])
+    };
+    (@arms $sequence:expr, $s:ident, $body:expr, [$($a:ident $b:ident $c:ident),*]) => {
+        match ($sequence.axes(), $sequence.frame()) {
+            $(
+                ([Axis::$a, Axis::$b, Axis::$c], Frame::Intrinsic) => {
+                    const $s: Sequence =
+                        Sequence::from_parts([Axis::$a, Axis::$b, Axis::$c], Frame::Intrinsic);
+                    $body
+                }
+                ([Axis::$a, Axis::$b, Axis::$c], Frame::Extrinsic) => {
+                    const $s: Sequence =
+                        Sequence::from_parts([Axis::$a, Axis::$b, Axis::$c], Frame::Extrinsic);
+                    $body
+                }
+            )*
+            _ => {
+                #[allow(non_snake_case)]
+                let $s = $sequence;
+                $body
+            }
+        }
+    };
+}
+
 /// Extracts the dual Euler angles of every frame `x ↦ Rₙ x + tₙ` into `out`.
 ///
 /// Each rotation is checked (finite, orthogonal within `tolerance` on `‖RᵀR − I‖_F`, proper) and
@@ -514,6 +627,28 @@ pub fn extract_batch<T: RealField + Copy>(
             output: out.len(),
         });
     }
+    with_constant_sequence!(sequence, |SEQUENCE| batch_loop(
+        SEQUENCE,
+        rotations,
+        translations,
+        options,
+        tolerance,
+        continuous,
+        out
+    ))
+}
+
+/// The loop of [`extract_batch`], inlined into each constant-sequence arm.
+#[inline(always)]
+fn batch_loop<T: RealField + Copy>(
+    sequence: Sequence,
+    rotations: &[Matrix3<T>],
+    translations: &[Vector3<T>],
+    options: &ExtractOptions<T>,
+    tolerance: T,
+    continuous: bool,
+    out: &mut [DualEulerExtraction<T>],
+) -> Result<(), BatchError> {
     let mut previous: Option<[T; 3]> = None;
     for (index, ((r, t), slot)) in rotations.iter().zip(translations).zip(out).enumerate() {
         let frame = |error| BatchError::Frame { index, error };
@@ -521,11 +656,7 @@ pub fn extract_batch<T: RealField + Copy>(
             return Err(frame(RotationError::NotFinite));
         }
         let r = validate_rotation(r, tolerance).map_err(frame)?;
-        let mut e = extract(
-            sequence,
-            &DualMatrix3::from_rotation_translation(&r, t),
-            options,
-        );
+        let mut e = extract_rigid(sequence, &r, t, options);
         if continuous {
             if let Some(p) = previous {
                 e.angles = nearest_to(&e.angles, &p);

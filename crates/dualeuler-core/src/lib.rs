@@ -13,14 +13,14 @@
 //! use dualeuler_core::{Sequence, compose, extract, ExtractOptions};
 //! use nalgebra::Vector3;
 //! let seq: Sequence = "ZYX".parse().unwrap(); // the paper's z, y′, x″
-//! let angles = [0.3, -0.2, 0.1]; // radians, in the order the screws are applied
+//! let angles = [0.3, -0.2, 0.1f64]; // radians, in the order the screws are applied
 //! let displacements = [1.0, 2.0, 3.0]; // millimetres along those axes
 //! let m = compose(seq, angles, displacements);
 //! let e = extract(seq, &m, &ExtractOptions::default());
-//! assert!(!e.locked);
+//! assert!(!e.locked && e.conditioning > 0.9);
 //! for k in 0..3 {
-//!     assert!((e.angles[k] - angles[k]).abs() < 1e-12);
-//!     assert!((e.displacements[k] - displacements[k]).abs() < 1e-12);
+//!     assert!((e.angles.angles()[k] - angles[k]).abs() < 1e-12);
+//!     assert!((e.angles.displacements()[k] - displacements[k]).abs() < 1e-12);
 //! }
 //! ```
 //!

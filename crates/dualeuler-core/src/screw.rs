@@ -24,7 +24,7 @@ pub enum ScrewKind {
 /// ```
 /// use dualeuler_core::ScrewMotion;
 /// use nalgebra::{Point3, Vector3, Unit};
-/// let s = ScrewMotion::from_axis_point(Unit::new_normalize(Vector3::z()), Point3::new(1.0, 0.0, 0.0), 0.5, 3.0);
+/// let s = ScrewMotion::from_axis_point(Unit::new_normalize(Vector3::z()), Point3::new(1.0, 0.0, 0.0), 0.5, 3.0f64);
 /// let back = ScrewMotion::from_dual_matrix(&s.to_dual_matrix());
 /// assert!((back.point_on_axis() - Point3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
 /// assert!((back.pitch().unwrap() - 6.0).abs() < 1e-12);

@@ -125,6 +125,11 @@ impl Sequence {
         frame: Frame::Intrinsic,
     };
 
+    /// The sequence of `axes` in `frame`, unchecked: for the crate's constant tables only.
+    pub(crate) const fn from_parts(axes: [Axis; 3], frame: Frame) -> Self {
+        Self { axes, frame }
+    }
+
     /// The sequence of `axes` in `frame`.
     ///
     /// # Errors

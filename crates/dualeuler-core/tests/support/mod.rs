@@ -40,7 +40,7 @@ pub fn unit_vector3() -> impl Strategy<Value = Unit<Vector3<f64>>> {
 }
 
 pub fn rotation() -> impl Strategy<Value = Matrix3<f64>> {
-    (unit_vector3(), -3.14..3.14f64)
+    (unit_vector3(), -std::f64::consts::PI..std::f64::consts::PI)
         .prop_map(|(axis, angle)| *Rotation3::from_axis_angle(&axis, angle).matrix())
 }
 
@@ -53,8 +53,11 @@ pub fn dual() -> impl Strategy<Value = Dual64> {
     (-10.0..10.0f64, -10.0..10.0f64).prop_map(|(a, b)| Dual64::new(a, b))
 }
 
+/// One row of the golden CSV: sequence, angles, translations, R, t.
+pub type GoldenRow = (Sequence, [f64; 3], [f64; 3], Matrix3<f64>, Vector3<f64>);
+
 /// Reads the golden CSV written by `tools/golden_euler.py`.
-pub fn euler_golden() -> Vec<(Sequence, [f64; 3], [f64; 3], Matrix3<f64>, Vector3<f64>)> {
+pub fn euler_golden() -> Vec<GoldenRow> {
     let text = include_str!("../data/euler_golden.csv");
     text.lines()
         .skip(1)
