@@ -1,0 +1,120 @@
+//! Throughput of dual Euler angle composition and extraction over 10⁶ prepared frames.
+//!
+//! `cargo bench --bench dual_euler`. Inputs come from a fixed seed; figures are frames/s.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use dualeuler::core::{
+    DualMatrix3, ExtractOptions, Sequence, compose, compose_matrix, extract, extract_angles,
+    extract_batch,
+};
+use nalgebra::{Matrix3, Vector3};
+
+const FRAMES: usize = 1_000_000;
+
+/// A small deterministic generator (SplitMix64), so the inputs are the same on every run.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+struct Frames {
+    angles: Vec<[f64; 3]>,
+    displacements: Vec<[f64; 3]>,
+    rotations: Vec<Matrix3<f64>>,
+    translations: Vec<Vector3<f64>>,
+}
+
+fn frames(seq: Sequence) -> Frames {
+    let mut rng = SplitMix(1647);
+    let angles: Vec<[f64; 3]> = (0..FRAMES)
+        .map(|_| [rng.uniform(-3.1, 3.1), rng.uniform(-1.5, 1.5), rng.uniform(-3.1, 3.1)])
+        .collect();
+    let displacements: Vec<[f64; 3]> = (0..FRAMES)
+        .map(|_| [rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)])
+        .collect();
+    let motions: Vec<DualMatrix3<f64>> = angles
+        .iter()
+        .zip(&displacements)
+        .map(|(a, d)| compose(seq, *a, *d))
+        .collect();
+    Frames {
+        rotations: motions.iter().map(|m| m.real).collect(),
+        translations: motions.iter().map(DualMatrix3::translation).collect(),
+        angles,
+        displacements,
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let seq = Sequence::ZYX;
+    let f = frames(seq);
+    let options = ExtractOptions::default();
+    let mut group = c.benchmark_group("zyx_1e6_frames");
+    group.throughput(Throughput::Elements(FRAMES as u64));
+    group.sample_size(10);
+
+    let mut out = vec![extract(seq, &DualMatrix3::identity(), &options); FRAMES];
+    group.bench_function("extract_dual_batch", |b| {
+        b.iter(|| {
+            extract_batch(
+                seq,
+                black_box(&f.rotations),
+                black_box(&f.translations),
+                &options,
+                1e-4,
+                false,
+                &mut out,
+            )
+            .unwrap();
+            black_box(&out);
+        });
+    });
+    group.bench_function("extract_dual_batch_continuous", |b| {
+        b.iter(|| {
+            extract_batch(seq, &f.rotations, &f.translations, &options, 1e-4, true, &mut out)
+                .unwrap();
+            black_box(&out);
+        });
+    });
+    let mut real = vec![[0.0; 3]; FRAMES];
+    group.bench_function("extract_real", |b| {
+        b.iter(|| {
+            for (r, slot) in black_box(&f.rotations).iter().zip(real.iter_mut()) {
+                *slot = extract_angles(seq, r, &options).0.angles;
+            }
+            black_box(&real);
+        });
+    });
+    let mut composed = vec![DualMatrix3::identity(); FRAMES];
+    group.bench_function("compose_dual", |b| {
+        b.iter(|| {
+            for ((a, d), slot) in f.angles.iter().zip(&f.displacements).zip(composed.iter_mut()) {
+                *slot = compose(seq, *black_box(a), *black_box(d));
+            }
+            black_box(&composed);
+        });
+    });
+    let mut rotations = vec![Matrix3::identity(); FRAMES];
+    group.bench_function("compose_real", |b| {
+        b.iter(|| {
+            for (a, slot) in f.angles.iter().zip(rotations.iter_mut()) {
+                *slot = compose_matrix::<f64, f64>(seq, *black_box(a));
+            }
+            black_box(&rotations);
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

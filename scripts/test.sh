@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Runs every test of the project: the Rust workspace (all crates but the wheel, doctests
+# included), then the Python package built as a wheel and installed into a fresh venv.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo test --workspace --exclude py-dualeuler
+scripts/test-python.sh
