@@ -186,6 +186,27 @@ pub(crate) fn frames(
     })
 }
 
+/// Checks that an output is finite, so that an overflow (inputs near `f64::MAX`) surfaces as an
+/// error instead of a silent NaN or infinity (conventions §6).
+///
+/// # Errors
+/// `NonFiniteError` naming the output and the first frame that overflowed.
+fn ensure_finite(data: &[f64], name: &str, frame_len: usize, batched: bool) -> PyResult<()> {
+    match data.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(bad) => {
+            let at = if batched {
+                format!(" at frame {}", bad / frame_len)
+            } else {
+                String::new()
+            };
+            Err(NonFiniteError::new_err(format!(
+                "the result {name} is not finite{at}: the inputs are too large (overflow)"
+            )))
+        }
+    }
+}
+
 /// The common frame count of two inputs and whether the output has a frame axis: equal counts,
 /// or one side a single frame broadcast against the other (numpy's rule on the frame axis).
 ///
@@ -289,4 +310,20 @@ pub(crate) fn to_array<'py, T: Element>(
         )));
     }
     numpy::PyArray1::from_vec(py, data).reshape(dims)
+}
+
+/// [`to_array`] for a float output named `name`, after [`ensure_finite`].
+///
+/// # Errors
+/// `NonFiniteError` when the output overflowed.
+pub(crate) fn finite_array<'py>(
+    py: Python<'py>,
+    name: &str,
+    data: Vec<f64>,
+    count: usize,
+    batched: bool,
+    frame_dims: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    ensure_finite(&data, name, frame_dims.iter().product(), batched)?;
+    to_array(py, data, count, batched, frame_dims)
 }

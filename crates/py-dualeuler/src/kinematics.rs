@@ -19,7 +19,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyIterator, PyTuple};
 
 use crate::convert::{
-    AngleUnit, FrameShape, Frames, broadcast, frames, non_negative, sequence, to_array, write_rows,
+    AngleUnit, FrameShape, Frames, broadcast, finite_array, frames, non_negative, sequence,
+    to_array, write_rows,
 };
 use crate::error::{GimbalLockWarning, ShapeError, batch_error, frame_error, guarded};
 
@@ -56,6 +57,7 @@ impl Motions {
         self.translations.extend(translation.iter());
     }
 
+    /// The two arrays, after checking that nothing overflowed.
     fn into_py<'py>(
         self,
         py: Python<'py>,
@@ -63,15 +65,17 @@ impl Motions {
         batched: bool,
     ) -> PyResult<(Array<'py>, Array<'py>)> {
         Ok((
-            to_array(
+            finite_array(
                 py,
+                "R",
                 self.rotations,
                 count,
                 batched,
                 FrameShape::Matrix.dims(),
             )?,
-            to_array(
+            finite_array(
                 py,
+                "t",
                 self.translations,
                 count,
                 batched,
@@ -266,6 +270,19 @@ pub(crate) fn extract_frames(
 ///     translations are least squares, and ``unrepresented`` holds the rest.
 /// unrepresented : ndarray, shape (N, 3) or (3,)
 ///     The part of ``t`` that the three screws cannot produce: zero unless locked.
+///
+/// Examples
+/// --------
+/// >>> import dualeuler
+/// >>> R, t = dualeuler.compose("zxz", [[0.1, 0.5, 0.2]] * 2, [1.0, 2.0, 3.0])
+/// >>> result = dualeuler.extract("zxz", R, t)
+/// >>> result
+/// Extraction(sequence='zxz', frames=2, locked=0)
+/// >>> result.conditioning.round(6).tolist()  # |sin 0.5|
+/// [0.479426, 0.479426]
+/// >>> angles, translations = result
+/// >>> translations.round(9).tolist()
+/// [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]
 #[pyclass(frozen, module = "dualeuler._core")]
 #[derive(Debug)]
 pub(crate) struct Extraction {
@@ -477,11 +494,11 @@ pub(crate) fn extract_py<'py>(
     let vector = FrameShape::Vector.dims();
     Extraction::new(
         &seq.to_string(),
-        to_array(py, e.angles, count, batched, vector)?,
-        to_array(py, e.translations, count, batched, vector)?,
-        to_array(py, e.conditioning, count, batched, &[])?,
+        finite_array(py, "angles", e.angles, count, batched, vector)?,
+        finite_array(py, "translations", e.translations, count, batched, vector)?,
+        finite_array(py, "conditioning", e.conditioning, count, batched, &[])?,
         to_array(py, e.locked, count, batched, &[])?,
-        to_array(py, e.unrepresented, count, batched, vector)?,
+        finite_array(py, "unrepresented", e.unrepresented, count, batched, vector)?,
     )
 }
 
@@ -581,8 +598,8 @@ pub(crate) fn dual_matrix_py<'py>(
         .map_err(|(n, e)| frame_error(&e, "R", n, rotations.batched))?;
     let matrix = FrameShape::Matrix.dims();
     Ok((
-        to_array(py, real, count, batched, matrix)?,
-        to_array(py, dual, count, batched, matrix)?,
+        finite_array(py, "R", real, count, batched, matrix)?,
+        finite_array(py, "S", dual, count, batched, matrix)?,
     ))
 }
 
@@ -760,10 +777,10 @@ pub(crate) fn screw_axis_py<'py>(
         .map_err(|(n, e)| frame_error(&e, "R", n, rotations.batched))?;
     let vector = FrameShape::Vector.dims();
     Ok((
-        to_array(py, s.direction, count, batched, vector)?,
-        to_array(py, s.point, count, batched, vector)?,
-        to_array(py, s.angle, count, batched, &[])?,
-        to_array(py, s.translation, count, batched, &[])?,
+        finite_array(py, "direction", s.direction, count, batched, vector)?,
+        finite_array(py, "point", s.point, count, batched, vector)?,
+        finite_array(py, "angle", s.angle, count, batched, &[])?,
+        finite_array(py, "translation", s.translation, count, batched, &[])?,
         to_array(py, s.pitch, count, batched, &[])?,
     ))
 }

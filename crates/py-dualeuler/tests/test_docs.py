@@ -15,7 +15,17 @@ TESTS = [t for m in (dualeuler._core, dualeuler) for t in FINDER.find(m) if t.ex
 
 def test_public_items_have_examples() -> None:
     names = {t.name.rsplit(".", 1)[-1] for t in TESTS}
-    for item in ["compose", "extract", "dual_matrix", "rigid_motion", "screw_axis", "Dual", "dualeuler"]:
+    for item in [
+        "compose",
+        "extract",
+        "Extraction",
+        "dual_matrix",
+        "rigid_motion",
+        "screw_axis",
+        "Dual",
+        "sin_cos",
+        "dualeuler",
+    ]:
         assert item in names, f"{item} has no runnable example"
 
 

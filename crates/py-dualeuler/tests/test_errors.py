@@ -5,8 +5,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import warnings
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 import dualeuler
 
@@ -169,3 +174,49 @@ def test_keyword_only_options() -> None:
         dualeuler.compose("ZYX", V3, V3, True)  # type: ignore[misc]
     with pytest.raises(TypeError):
         dualeuler.extract("ZYX", I3, V3, True)  # type: ignore[misc]
+
+
+def test_overflow_is_an_error_not_a_silent_infinity() -> None:
+    big = [1e308, 1e308, 1e308]
+    with pytest.raises(dualeuler.NonFiniteError, match="the result t is not finite.*overflow"):
+        dualeuler.compose("ZYX", big, big)
+    with pytest.raises(dualeuler.NonFiniteError, match="at frame 1"):
+        dualeuler.compose("ZYX", big, [[0, 0, 0], big])
+    with pytest.raises(dualeuler.NonFiniteError, match="overflow"):
+        dualeuler.rigid_motion(np.full((3, 3), 1e300), np.full((3, 3), 1e300))
+    with pytest.raises(dualeuler.NonFiniteError, match="overflow"):
+        dualeuler.screw_axis(I3, big)
+
+
+finite_floats = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    hnp.arrays(np.float64, (3, 3), elements=finite_floats),
+    hnp.arrays(np.float64, (3,), elements=finite_floats),
+    st.sampled_from(["ZYX", "zxz", "yzy"]),
+)
+def test_arbitrary_finite_inputs_raise_only_documented_errors(
+    m: np.ndarray, v: np.ndarray, seq: str
+) -> None:
+    # whatever the values, a call returns finite arrays or raises a DualEulerError; never a
+    # crash, a RuntimeError or a silent NaN
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dualeuler.GimbalLockWarning)
+        calls: list[Callable[[], object]] = [
+            lambda: dualeuler.compose(seq, v, v),
+            lambda: dualeuler.extract(seq, m, v),
+            lambda: dualeuler.extract(seq, m, v, tolerance=1e300),
+            lambda: dualeuler.dual_matrix(m, v, tolerance=1e300),
+            lambda: dualeuler.rigid_motion(m, m),
+            lambda: dualeuler.screw_axis(m, v, tolerance=1e300),
+        ]
+        for call in calls:
+            try:
+                out = call()
+            except dualeuler.DualEulerError:
+                continue
+            arrays = list(out) if isinstance(out, tuple) else [out.angles, out.translations]
+            for a in arrays[:4]:
+                assert not np.isnan(a).any()
