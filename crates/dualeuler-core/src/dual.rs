@@ -168,6 +168,7 @@ impl<T: RealField + Copy> Dual<T> {
 
     /// `atan2(y + εy′, x + εx′) = atan2(y, x) + ε (x y′ − y x′) / (x² + y²)`.
     ///
+    /// The real part is the crate's fast `atan2` (within a few ulp of the platform's).
     /// At `x = y = 0` the real part is `atan2(0, 0)` (IEEE: 0 or ±π) and the dual part is `0`:
     /// the angle of the origin has no derivative, and callers that reach it (gimbal lock)
     /// handle it explicitly.
@@ -181,7 +182,7 @@ impl<T: RealField + Copy> Dual<T> {
         } else {
             (x.real * y.dual - y.real * x.dual) / r2
         };
-        Self::new(y.real.atan2(x.real), dual)
+        Self::new(crate::atan2::atan2(y.real, x.real), dual)
     }
 
     /// `√(a + εb) = √a + ε b / (2√a)`.

@@ -126,7 +126,14 @@ pub fn validate_rotation<T: RealField + Copy>(
     if r.iter().any(|x| !x.is_finite()) {
         return Err(RotationError::NotFinite);
     }
-    let error2 = (r.transpose() * r - Matrix3::identity()).norm_squared();
+    // ‖RᵀR − I‖²_F from the six distinct column products (RᵀR is symmetric)
+    let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+    let one = T::one();
+    let two = one + one;
+    let diagonal = [c0.dot(&c0) - one, c1.dot(&c1) - one, c2.dot(&c2) - one];
+    let off = [c0.dot(&c1), c0.dot(&c2), c1.dot(&c2)];
+    let error2 = diagonal.iter().fold(T::zero(), |s, &d| s + d * d)
+        + off.iter().fold(T::zero(), |s, &d| s + d * d) * two;
     if error2 > tolerance * tolerance {
         return Err(RotationError::NotOrthogonal {
             error: to_f64(error2.sqrt()),

@@ -38,6 +38,7 @@ compile_error!(
     "dualeuler-core needs a floating-point backend: enable the `std` or the `libm` feature"
 );
 
+mod atan2;
 mod dual;
 mod dual_matrix;
 mod dual_vector;

@@ -71,7 +71,8 @@ pub trait DualNum<F: RealField + Copy>:
     fn recip(self) -> Self;
 }
 
-/// Reals: nalgebra's functions (std or libm per the crate features).
+/// Reals: nalgebra's functions (std or libm per the crate features); `atan2` is the crate's own
+/// fast kernel (within a few ulp of the platform's, see `atan2.rs`).
 impl<F: RealField + Copy> DualNum<F> for F {
     #[inline]
     fn from_real(x: F) -> Self {
@@ -131,7 +132,7 @@ impl<F: RealField + Copy> DualNum<F> for F {
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
-        RealField::atan2(self, x)
+        crate::atan2::atan2(self, x)
     }
     #[inline]
     fn powi(self, n: i32) -> Self {

@@ -1,0 +1,66 @@
+//! The four-quadrant arctangent of the extraction kernels.
+//!
+//! Three `atan2` per frame are most of the cost of a dual Euler extraction, and the platform's
+//! (glibc's is about 150 instructions, with a rounding-mode save and restore) is the bottleneck.
+//! This one folds the argument to |u| ≤ tan(π/8) with one division and evaluates a degree-10
+//! polynomial in u², about 40 instructions. Its kernel error is below 1e-17 relative
+//! (`tools/atan_coefficients.py` computes the coefficients and that bound); the result is within
+//! a few ulp of the correctly rounded value (`tests/atan2.rs` compares it with the platform's
+//! over the whole range). Zeros, infinities, NaN and huge arguments go to the platform's
+//! `atan2`, so the IEEE special cases are the platform's.
+
+use nalgebra::RealField;
+
+/// tan(π/8) = √2 − 1.
+const TAN_PI_8: f64 = 0.414_213_562_373_095;
+
+/// Above this magnitude `num + den` could overflow: such arguments go to the platform.
+const HUGE: f64 = 1e300;
+
+/// `g(z)` with `atan u = u + u z g(z)`, `z = u²`, in powers of z (tools/atan_coefficients.py).
+const G: [f64; 11] = [
+    -0.3333333333333333,
+    0.1999999999999552,
+    -0.14285714284666542,
+    0.11111111015256361,
+    -0.09090904578123903,
+    0.07692183190826087,
+    -0.06664511447381948,
+    0.0585814891280221,
+    -0.0508544973794026,
+    0.03923165829558719,
+    -0.01917688711906226,
+];
+
+/// `atan2(y, x)` in (−π, π], with the platform's results for zeros, infinities and NaN.
+#[inline]
+pub(crate) fn atan2<T: RealField + Copy>(y: T, x: T) -> T {
+    let c = |v: f64| nalgebra::convert::<f64, T>(v);
+    let (ax, ay) = (x.abs(), y.abs());
+    let (num, den, swapped) = if ay > ax {
+        (ax, ay, true)
+    } else {
+        (ay, ax, false)
+    };
+    // also catches NaN, for which every comparison is false
+    if !(den > T::zero() && den < c(HUGE)) {
+        return y.atan2(x);
+    }
+    // atan t = π/4 + atan((t − 1)/(t + 1)) folds t = num/den ∈ (tan π/8, 1] into |u| ≤ tan π/8
+    let (u, base) = if num > den * c(TAN_PI_8) {
+        ((num - den) / (num + den), T::frac_pi_4())
+    } else {
+        (num / den, T::zero())
+    };
+    let z = u * u;
+    let g = G.iter().rev().fold(T::zero(), |acc, &k| acc * z + c(k));
+    let mut r = base + (u + u * z * g);
+    // atan(ay/ax) = π/2 − atan(ax/ay); then the quadrant of (x, y)
+    if swapped {
+        r = T::frac_pi_2() - r;
+    }
+    if x < T::zero() {
+        r = T::pi() - r;
+    }
+    if y.is_sign_negative() { -r } else { r }
+}
