@@ -20,39 +20,65 @@ use pyo3::prelude::*;
 
 use crate::error::{NonFiniteError, ShapeError, ToPyErr};
 
-/// The shape of one frame of an input: a vector `(3,)` or a matrix `(3, 3)`.
+/// The shape of one frame of an input.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub(crate) enum FrameShape {
     /// `(3,)`: an angle triple or a vector.
     Vector,
     /// `(3, 3)`: a matrix.
     Matrix,
+    /// `(M, 3)`: the coordinates of `M` markers.
+    Markers(usize),
+    /// `(M,)`: one value per marker (weights).
+    PerMarker(usize),
 }
 
 impl FrameShape {
     /// The array dimensions of one frame.
-    pub(crate) const fn dims(self) -> &'static [usize] {
+    pub(crate) fn dims(self) -> Vec<usize> {
         match self {
-            Self::Vector => &[3],
-            Self::Matrix => &[3, 3],
+            Self::Vector => vec![3],
+            Self::Matrix => vec![3, 3],
+            Self::Markers(m) => vec![m, 3],
+            Self::PerMarker(m) => vec![m],
         }
     }
 
     /// The number of values in one frame.
-    pub(crate) const fn len(self) -> usize {
-        match self {
-            Self::Vector => 3,
-            Self::Matrix => 9,
-        }
+    pub(crate) fn len(self) -> usize {
+        self.dims().iter().product()
     }
 
-    /// `"(N, 3) or (3,)"`, for error messages.
-    const fn expected(self) -> &'static str {
-        match self {
-            Self::Vector => "(N, 3) or (3,)",
-            Self::Matrix => "(N, 3, 3) or (3, 3)",
+    /// `"(N, 3) or (3,)"` (or only `"(3,)"` without a frame axis), for error messages.
+    fn expected(self, layout: Layout) -> String {
+        let dims = self.dims();
+        let single = shape_text(&dims);
+        match layout {
+            Layout::Frames => {
+                let parts: Vec<String> = dims.iter().map(usize::to_string).collect();
+                format!("(N, {}) or {single}", parts.join(", "))
+            }
+            Layout::Single => single,
         }
     }
+}
+
+/// Whether an argument may carry a frame axis.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Layout {
+    /// One frame or `N` frames.
+    Frames,
+    /// Exactly one frame (a marker reference, weights).
+    Single,
+}
+
+/// What NaN means in an argument.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Nan {
+    /// NaN and infinities are errors.
+    Rejected,
+    /// NaN marks a missing marker; infinities are errors.
+    Missing,
 }
 
 /// One array argument: a single frame or `count` frames of `shape`, as owned C-order data.
@@ -100,7 +126,7 @@ pub(crate) fn write_rows(m: &Matrix3<f64>, out: &mut Vec<f64>) {
 }
 
 /// The shape as numpy prints it: `(5, 3)`, `(3,)`, `()`.
-fn shape_text(shape: &[usize]) -> String {
+pub(crate) fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
         _ => {
@@ -110,7 +136,8 @@ fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// Converts the array-like `obj`, the argument `name`, into checked [`Frames`] of `shape`.
+/// Converts the array-like `obj`, the argument `name`, into checked [`Frames`] of `shape`:
+/// one frame or `N ≥ 1` frames, all finite.
 ///
 /// # Errors
 /// `ShapeError` for a ragged or wrongly shaped input or one without frames, `TypeError` for a
@@ -120,19 +147,36 @@ pub(crate) fn frames(
     name: &'static str,
     shape: FrameShape,
 ) -> PyResult<Frames> {
+    frames_with(
+        &real_array(obj, name)?,
+        name,
+        shape,
+        Layout::Frames,
+        Nan::Rejected,
+    )
+}
+
+/// `numpy.asarray(obj)`, checked to have a real (integer or floating) dtype.
+///
+/// # Errors
+/// `ShapeError` for ragged nested sequences, `TypeError` for any other dtype.
+pub(crate) fn real_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<Bound<'py, PyUntypedArray>> {
     let py = obj.py();
-    let numpy = py.import("numpy")?;
-    let array = numpy.getattr("asarray")?.call1((obj,)).map_err(|e| {
-        if e.is_instance_of::<PyValueError>(py) {
-            ShapeError::new_err(format!(
-                "{name} must be an array of shape {}: {e}",
-                shape.expected()
-            ))
-        } else {
-            e
-        }
-    })?;
-    let untyped = array.cast::<PyUntypedArray>()?;
+    let array = py
+        .import("numpy")?
+        .getattr("asarray")?
+        .call1((obj,))
+        .map_err(|e| {
+            if e.is_instance_of::<PyValueError>(py) {
+                ShapeError::new_err(format!("{name} must be a rectangular array: {e}"))
+            } else {
+                e
+            }
+        })?;
+    let untyped = array.cast_into::<PyUntypedArray>()?;
     let dtype = untyped.dtype();
     if !matches!(dtype.kind(), b'f' | b'i' | b'u') {
         return Err(PyTypeError::new_err(format!(
@@ -140,16 +184,34 @@ pub(crate) fn frames(
             dtype.str()?
         )));
     }
-    let dims = untyped.shape().to_vec();
+    Ok(untyped)
+}
+
+/// [`frames`] for an array from [`real_array`], with the frame-axis and NaN rules given.
+///
+/// # Errors
+/// As [`frames`]; with [`Nan::Missing`] only infinities are `NonFiniteError`.
+pub(crate) fn frames_with(
+    array: &Bound<'_, PyUntypedArray>,
+    name: &'static str,
+    shape: FrameShape,
+    layout: Layout,
+    nan: Nan,
+) -> PyResult<Frames> {
+    let py = array.py();
+    let dims = array.shape().to_vec();
     let frame_dims = shape.dims();
     let (count, batched) = if dims == frame_dims {
         (1, false)
-    } else if dims.len() == frame_dims.len() + 1 && dims[1..] == *frame_dims {
+    } else if layout == Layout::Frames
+        && dims.len() == frame_dims.len() + 1
+        && dims[1..] == *frame_dims
+    {
         (dims[0], true)
     } else {
         return Err(ShapeError::new_err(format!(
             "{name} must have shape {}, got {}",
-            shape.expected(),
+            shape.expected(layout),
             shape_text(&dims)
         )));
     };
@@ -159,22 +221,31 @@ pub(crate) fn frames(
             shape_text(&dims)
         )));
     }
+    let numpy = py.import("numpy")?;
     let float = numpy
         .getattr("ascontiguousarray")?
-        .call1((untyped, numpy.getattr("float64")?))?;
+        .call1((array, numpy.getattr("float64")?))?;
     let data = float
         .cast::<PyArrayDyn<f64>>()?
         .readonly()
         .as_slice()?
         .to_vec();
-    if let Some(bad) = data.iter().position(|x| !x.is_finite()) {
+    let bad = |x: &f64| match nan {
+        Nan::Rejected => !x.is_finite(),
+        Nan::Missing => x.is_infinite(),
+    };
+    if let Some(index) = data.iter().position(bad) {
         let at = if batched {
-            format!(" (frame {})", bad / shape.len())
+            format!(" (frame {})", index / shape.len().max(1))
         } else {
             String::new()
         };
+        let what = match nan {
+            Nan::Rejected => "NaN or infinity",
+            Nan::Missing => "infinity (NaN marks a missing marker)",
+        };
         return Err(NonFiniteError::new_err(format!(
-            "{name} contains NaN or infinity{at}"
+            "{name} contains {what}{at}"
         )));
     }
     Ok(Frames {

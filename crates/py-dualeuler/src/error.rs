@@ -45,6 +45,18 @@ create_exception!(
 );
 create_exception!(
     dualeuler._core,
+    FitError,
+    DualEulerError,
+    "Markers cannot be fitted: too few, (nearly) collinear, degenerate, or bad weights."
+);
+create_exception!(
+    dualeuler._core,
+    FitWarning,
+    PyUserWarning,
+    "Issued once per fit call when frames of a batch could not be fitted (they are flagged)."
+);
+create_exception!(
+    dualeuler._core,
     GimbalLockWarning,
     PyUserWarning,
     "Issued once per call when frames are at the (dual) gimbal lock of their sequence."

@@ -71,7 +71,7 @@ impl Motions {
                 self.rotations,
                 count,
                 batched,
-                FrameShape::Matrix.dims(),
+                &FrameShape::Matrix.dims(),
             )?,
             finite_array(
                 py,
@@ -79,7 +79,7 @@ impl Motions {
                 self.translations,
                 count,
                 batched,
-                FrameShape::Vector.dims(),
+                &FrameShape::Vector.dims(),
             )?,
         ))
     }
@@ -491,7 +491,7 @@ pub(crate) fn extract_py<'py>(
     if locked_count > 0 {
         warn_locked(py, seq, &e, locked_count, settings.options.lock_threshold)?;
     }
-    let vector = FrameShape::Vector.dims();
+    let vector = &FrameShape::Vector.dims();
     Extraction::new(
         &seq.to_string(),
         finite_array(py, "angles", e.angles, count, batched, vector)?,
@@ -596,7 +596,7 @@ pub(crate) fn dual_matrix_py<'py>(
     let (real, dual) = py
         .detach(|| guarded(|| dual_matrix_frames(&rotations, &translations, count, tolerance)))?
         .map_err(|(n, e)| frame_error(&e, "R", n, rotations.batched))?;
-    let matrix = FrameShape::Matrix.dims();
+    let matrix = &FrameShape::Matrix.dims();
     Ok((
         finite_array(py, "R", real, count, batched, matrix)?,
         finite_array(py, "S", dual, count, batched, matrix)?,
@@ -775,7 +775,7 @@ pub(crate) fn screw_axis_py<'py>(
     let s = py
         .detach(|| guarded(|| screw_frames(&rotations, &translations, count, tolerance, unit)))?
         .map_err(|(n, e)| frame_error(&e, "R", n, rotations.batched))?;
-    let vector = FrameShape::Vector.dims();
+    let vector = &FrameShape::Vector.dims();
     Ok((
         finite_array(py, "direction", s.direction, count, batched, vector)?,
         finite_array(py, "point", s.point, count, batched, vector)?,

@@ -2,13 +2,14 @@
 //!
 //! The files mirror the Python surface: [`dual`] (`Dual`), [`kinematics`] (`compose`,
 //! `extract`, `dual_matrix`, `rigid_motion`, `screw_axis`), [`convert`] (array-likes in and
-//! out) and [`error`] (the exception classes). Binding decisions: `README.md`.
+//! out), [`fit`] (`fit`, `FitReport`) and [`error`] (the exception classes). Binding decisions: `README.md`.
 
 use pyo3::prelude::*;
 
 mod convert;
 mod dual;
 mod error;
+mod fit;
 mod kinematics;
 
 /// Dual Euler angles (Ying & Kim, J. Biomech. 35 (2002)): the compiled core of ``dualeuler``.
@@ -19,6 +20,8 @@ mod _core {
     #[pymodule_export]
     use crate::dual::PyDual;
     #[pymodule_export]
+    use crate::fit::{FitReport, fit_py};
+    #[pymodule_export]
     use crate::kinematics::{
         Extraction, compose_py, dual_matrix_py, extract_py, rigid_motion_py, screw_axis_py,
     };
@@ -26,8 +29,8 @@ mod _core {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         use crate::error::{
-            DualEulerError, GimbalLockWarning, NonFiniteError, RotationError, SequenceError,
-            ShapeError,
+            DualEulerError, FitError, FitWarning, GimbalLockWarning, NonFiniteError, RotationError,
+            SequenceError, ShapeError,
         };
         let py = m.py();
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -44,7 +47,13 @@ mod _core {
         m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
         m.add("SequenceError", py.get_type::<SequenceError>())?;
         m.add("RotationError", py.get_type::<RotationError>())?;
+        m.add("FitError", py.get_type::<FitError>())?;
         m.add("GimbalLockWarning", py.get_type::<GimbalLockWarning>())?;
+        m.add("FitWarning", py.get_type::<FitWarning>())?;
+        m.add(
+            "DEFAULT_COLLINEARITY_TOLERANCE",
+            dualeuler_core::DEFAULT_COLLINEARITY_TOLERANCE,
+        )?;
         Ok(())
     }
 }

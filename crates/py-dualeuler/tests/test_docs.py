@@ -19,6 +19,8 @@ def test_public_items_have_examples() -> None:
         "compose",
         "extract",
         "Extraction",
+        "fit",
+        "FitReport",
         "dual_matrix",
         "rigid_motion",
         "screw_axis",

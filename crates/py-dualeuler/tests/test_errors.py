@@ -162,6 +162,7 @@ def test_exception_hierarchy() -> None:
         dualeuler.NonFiniteError,
         dualeuler.SequenceError,
         dualeuler.RotationError,
+        dualeuler.FitError,
     ]:
         assert issubclass(cls, dualeuler.DualEulerError)
         assert cls.__module__ == "dualeuler._core"

@@ -16,11 +16,15 @@ True
 """
 
 from dualeuler._core import (
+    DEFAULT_COLLINEARITY_TOLERANCE,
     DEFAULT_LOCK_THRESHOLD,
     ORTHOGONALITY_TOLERANCE,
     Dual,
     DualEulerError,
     Extraction,
+    FitError,
+    FitReport,
+    FitWarning,
     GimbalLockWarning,
     NonFiniteError,
     RotationError,
@@ -30,16 +34,21 @@ from dualeuler._core import (
     compose,
     dual_matrix,
     extract,
+    fit,
     rigid_motion,
     screw_axis,
 )
 
 __all__ = [
+    "DEFAULT_COLLINEARITY_TOLERANCE",
     "DEFAULT_LOCK_THRESHOLD",
     "ORTHOGONALITY_TOLERANCE",
     "Dual",
     "DualEulerError",
     "Extraction",
+    "FitError",
+    "FitReport",
+    "FitWarning",
     "GimbalLockWarning",
     "NonFiniteError",
     "RotationError",
@@ -49,6 +58,7 @@ __all__ = [
     "compose",
     "dual_matrix",
     "extract",
+    "fit",
     "rigid_motion",
     "screw_axis",
 ]

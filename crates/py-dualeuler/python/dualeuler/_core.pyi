@@ -9,6 +9,8 @@ import numpy.typing as npt
 __all__ = [
     "Dual",
     "Extraction",
+    "FitReport",
+    "fit",
     "compose",
     "dual_matrix",
     "extract",
@@ -22,15 +24,20 @@ __all__ = [
     "NonFiniteError",
     "SequenceError",
     "RotationError",
+    "FitError",
     "GimbalLockWarning",
+    "FitWarning",
+    "DEFAULT_COLLINEARITY_TOLERANCE",
 ]
 
 __version__: str
 ORTHOGONALITY_TOLERANCE: float
 DEFAULT_LOCK_THRESHOLD: float
+DEFAULT_COLLINEARITY_TOLERANCE: float
 
 _Floats = npt.NDArray[np.float64]
 _Bools = npt.NDArray[np.bool_]
+_Strs = npt.NDArray[np.str_]
 # Anything numpy.asarray turns into a real (integer or floating) array.
 _ArrayLike = npt.ArrayLike
 
@@ -39,7 +46,9 @@ class ShapeError(DualEulerError): ...
 class NonFiniteError(DualEulerError): ...
 class SequenceError(DualEulerError): ...
 class RotationError(DualEulerError): ...
+class FitError(DualEulerError): ...
 class GimbalLockWarning(UserWarning): ...
+class FitWarning(UserWarning): ...
 
 _Operand = Dual | float
 
@@ -111,6 +120,42 @@ class Extraction:
     def __iter__(self) -> Iterator[_Floats]: ...
     def __reduce__(self) -> tuple[type[Extraction], tuple[Any, ...]]: ...
 
+@final
+class FitReport:
+    def __new__(
+        cls,
+        rotations: _Floats,
+        translations: _Floats,
+        dual: _Floats,
+        rms: _Floats,
+        residuals: _Floats,
+        valid: _Bools,
+        status: _Strs,
+    ) -> FitReport: ...
+    @property
+    def rotations(self) -> _Floats: ...
+    @property
+    def translations(self) -> _Floats: ...
+    @property
+    def dual(self) -> _Floats: ...
+    @property
+    def rms(self) -> _Floats: ...
+    @property
+    def residuals(self) -> _Floats: ...
+    @property
+    def valid(self) -> _Bools: ...
+    @property
+    def status(self) -> _Strs: ...
+    def __iter__(self) -> Iterator[_Floats]: ...
+    def __reduce__(self) -> tuple[type[FitReport], tuple[Any, ...]]: ...
+
+def fit(
+    reference: _ArrayLike,
+    current: _ArrayLike,
+    *,
+    weights: _ArrayLike | None = None,
+    collinearity_tolerance: float = ...,
+) -> FitReport: ...
 def compose(
     seq: str,
     angles: _ArrayLike,
