@@ -21,3 +21,4 @@ along one axis.";
 pub use dualeuler_core as core;
 pub mod smooth;
 pub mod pivot;
+pub mod anatomy;

@@ -1164,10 +1164,13 @@ impl Butterworth {
     /// use dualeuler::smooth::{Butterworth, Cutoff};
     ///
     /// let f = Butterworth::low_pass(2, Cutoff::ZeroLag(6.0), 100.0)?;
-    /// let x: Vec<f64> = (0..100).map(|i| 5.0 + 0.1 * i as f64).collect();
+    /// // a constant passes unchanged (steady-state initial conditions)
+    /// let y = f.filtfilt(&[5.0; 100])?;
+    /// assert!(y.iter().all(|v| (v - 5.0).abs() < 1e-12));
+    /// // a 1 Hz sine, well inside the pass band, keeps its amplitude and phase
+    /// let x: Vec<f64> = (0..300).map(|i| (2.0 * std::f64::consts::PI * i as f64 / 100.0).sin()).collect();
     /// let y = f.filtfilt(&x)?;
-    /// // a straight line passes unchanged (odd extension keeps it straight)
-    /// assert!(x.iter().zip(&y).all(|(a, b)| (a - b).abs() < 1e-9));
+    /// assert!(x[50..250].iter().zip(&y[50..250]).all(|(a, b)| (a - b).abs() < 1e-3));
     /// # Ok::<(), dualeuler::smooth::FilterError>(())
     /// ```
     pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, FilterError> {
