@@ -23,7 +23,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::codec::encode_record;
-use crate::command::{AddressingMode, Hemisphere, Parameter, RecordFormat, Scale};
+use crate::command::{AddressingMode, Hemisphere, Parameter, RecordFormat, Scale, word_to_angle};
 use crate::error::{Error, Result};
 use crate::record::{EulerAngles, Options, Record, pose_words};
 use crate::transport::{Transport, byte_time};
@@ -373,6 +373,10 @@ struct Unit {
     scale: Scale,
     angle_align2: [i16; 3],
     reference_frame2: [i16; 3],
+    /// Sensor misalignment removed from the output (ANGLE ALIGN / BORESIGHT, MAN p.65–69).
+    align: UnitQuaternion<f64>,
+    /// Orientation of the reference frame in transmitter axes (REFERENCE FRAME, MAN p.94).
+    reference: UnitQuaternion<f64>,
     offset: [i16; 3],
     filter: u8,
     alpha_min: [i16; 7],
@@ -405,6 +409,8 @@ impl Unit {
             },
             angle_align2: [0; 3],
             reference_frame2: [0; 3],
+            align: UnitQuaternion::identity(),
+            reference: UnitQuaternion::identity(),
             offset: [0; 3],
             filter: 0x04,
             alpha_min: [0x028F; 7],
@@ -779,9 +785,25 @@ impl Emulator {
                 let b = self.config.button;
                 self.emit(&[b], now);
             }
-            b'J' | b'H' | b'u' | b'v' => {}
-            b'q' => self.units[i].angle_align2 = words3(data),
-            b'r' => self.units[i].reference_frame2 = words3(data),
+            b'J' => self.units[i].align = rotation_of(sin_cos_angles(data)),
+            b'q' => {
+                self.units[i].angle_align2 = words3(data);
+                self.units[i].align = rotation_of(angle_words(words3(data)));
+            }
+            b'H' => self.set_reference(i, addr == port, sin_cos_angles(data)),
+            b'r' => {
+                self.units[i].reference_frame2 = words3(data);
+                self.set_reference(i, addr == port, angle_words(words3(data)));
+            }
+            b'u' => {
+                // BORESIGHT: the current orientation (relative to the reference frame)
+                // becomes zero (MAN p.69).
+                let k = self.current_cycle();
+                self.units[i].align = UnitQuaternion::identity();
+                let q = self.measure(i, k).orientation;
+                self.units[i].align = q;
+            }
+            b'v' => self.units[i].align = UnitQuaternion::identity(),
             b'K' => self.units[i].offset = words3(data),
             b's' => {
                 let u = &mut self.units[i];
@@ -837,6 +859,19 @@ impl Emulator {
         }
     }
 
+    /// REFERENCE FRAME sent to the master applies to every Bird, to a slave only to it
+    /// (MAN p.94–96).
+    fn set_reference(&mut self, i: usize, to_master: bool, a: EulerAngles) {
+        let r = rotation_of(a);
+        if to_master {
+            for u in &mut self.units {
+                u.reference = r;
+            }
+        } else {
+            self.units[i].reference = r;
+        }
+    }
+
     fn metal_value(&self, i: usize) -> u8 {
         let u = &self.units[i];
         if u.metal[0] == 0 { 0 } else { u.metal[1] / 8 }
@@ -879,8 +914,16 @@ impl Emulator {
                 Some(h) => self.units[i].hemisphere = h,
                 None => self.set_error(target, 6),
             },
-            23 => self.units[i].angle_align2 = words3(v),
-            24 => self.units[i].reference_frame2 = words3(v),
+            23 => {
+                self.units[i].angle_align2 = words3(v);
+                self.units[i].align = rotation_of(angle_words(words3(v)));
+            }
+            24 => {
+                let port = self.port_address();
+                self.units[i].reference_frame2 = words3(v);
+                let master = self.units[i].cfg.address == port;
+                self.set_reference(i, master, angle_words(words3(v)));
+            }
             28 => {
                 for k in 0..5 {
                     self.units[i].metal[k] = v[2 * k];
@@ -1136,6 +1179,12 @@ impl Emulator {
         let u = &mut self.units[j];
         let mut p = truth.position + u.bias_position + dp;
         let q = UnitQuaternion::from_scaled_axis(dr) * u.bias_rotation * truth.orientation;
+        // REFERENCE FRAME rotates the orientation reference (positions too if parameter 17
+        // is set); ANGLE ALIGN removes the sensor's misalignment (MAN p.65, p.94, p.122).
+        let q = u.reference.inverse() * q * u.align.inverse();
+        if u.xyz_reference {
+            p = u.reference.inverse() * p;
+        }
         // OFFSET: positions of a point fixed on the sensor (MAN p.86).
         let o = Vector3::new(
             u.scale.word_to_mm(u.offset[0]),
@@ -1217,6 +1266,29 @@ impl Emulator {
             self.out.pop_front();
         }
     }
+}
+
+/// Azimuth, elevation, roll from the six sin/cos words of `J` / `H` (MAN p.65, p.95).
+fn sin_cos_angles(data: &[u8]) -> EulerAngles {
+    let w = |k: usize| f64::from(i16::from_le_bytes([data[2 * k], data[2 * k + 1]]));
+    EulerAngles {
+        azimuth: w(0).atan2(w(1)),
+        elevation: w(2).atan2(w(3)),
+        roll: w(4).atan2(w(5)),
+    }
+}
+
+/// Azimuth, elevation, roll from three angle words (`q` / `r`, MAN p.67, p.96).
+fn angle_words(w: [i16; 3]) -> EulerAngles {
+    EulerAngles {
+        azimuth: word_to_angle(w[0]),
+        elevation: word_to_angle(w[1]),
+        roll: word_to_angle(w[2]),
+    }
+}
+
+fn rotation_of(a: EulerAngles) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&a.rotation())
 }
 
 fn words3(v: &[u8]) -> [i16; 3] {

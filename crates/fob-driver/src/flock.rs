@@ -9,10 +9,10 @@ use crate::capture::{CaptureHeader, CaptureWriter};
 use crate::codec::{BirdLayout, Decoder, Layout};
 use crate::command::{
     Address, AddressingMode, Change, Command, Hemisphere, Parameter, RecordFormat, ReportRate,
-    Scale,
+    Scale, angle_to_word,
 };
 use crate::error::{DecodeError, Error, Result};
-use crate::record::{Options, TimedRecord};
+use crate::record::{EulerAngles, Options, TimedRecord};
 use crate::reply::{ModelId, Reply, UnitStatus};
 use crate::transport::{Serial, Transport};
 
@@ -488,6 +488,38 @@ impl<T: Transport> Flock<T> {
         Ok(())
     }
 
+    /// ANGLE ALIGN2 (`q`, fw ≥ 3.63): remove the sensor's mounting misalignment
+    /// (MAN p.67).
+    pub fn set_angle_align(&mut self, bird: u8, misalignment: EulerAngles) -> Result<()> {
+        self.bird_mut(bird)?;
+        self.send_stopped(bird, Command::AngleAlign2(angle_words(misalignment)))
+    }
+
+    /// REFERENCE FRAME2 (`r`, fw ≥ 3.63): the frame's azimuth, elevation and roll in
+    /// transmitter axes. Sent to [`PORT_UNIT`] it applies to every Bird (MAN p.94–96).
+    pub fn set_reference_frame(&mut self, unit: u8, frame: EulerAngles) -> Result<()> {
+        self.send_stopped(unit, Command::ReferenceFrame2(angle_words(frame)))
+    }
+
+    /// BORESIGHT (`u`, fw ≥ 3.83): the current orientation becomes zero (MAN p.69).
+    pub fn boresight(&mut self, bird: u8) -> Result<()> {
+        self.bird_mut(bird)?;
+        self.send_stopped(bird, Command::Boresight)
+    }
+
+    /// BORESIGHT REMOVE (`v`, fw ≥ 3.83, MAN p.70).
+    pub fn boresight_remove(&mut self, bird: u8) -> Result<()> {
+        self.bird_mut(bird)?;
+        self.send_stopped(bird, Command::BoresightRemove)
+    }
+
+    fn send_stopped(&mut self, unit: u8, command: Command) -> Result<()> {
+        if self.streaming {
+            self.stop()?;
+        }
+        self.send(unit, command)
+    }
+
     /// Stream report-rate divisor (`Q R S T`, to the master, MAN p.97).
     pub fn set_report_rate(&mut self, rate: ReportRate) -> Result<()> {
         if self.streaming {
@@ -700,6 +732,14 @@ impl<T: Transport> Flock<T> {
     pub fn take_queued(&mut self) -> Vec<TimedRecord> {
         self.queue.drain(..).collect()
     }
+}
+
+fn angle_words(a: EulerAngles) -> [i16; 3] {
+    [
+        angle_to_word(a.azimuth),
+        angle_to_word(a.elevation),
+        angle_to_word(a.roll),
+    ]
 }
 
 /// Timeouts and would-block both mean "nothing yet".

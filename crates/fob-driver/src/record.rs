@@ -296,7 +296,8 @@ fn nearest_rotation(m: &Matrix3<f64>) -> UnitQuaternion<f64> {
     } else {
         UnitQuaternion::identity()
     };
-    let q = UnitQuaternion::from_matrix_eps(m, 1e-12, 8, start);
+    // The start is already within the 14-bit quantisation of the answer: two steps do.
+    let q = UnitQuaternion::from_matrix_eps(m, 1e-9, 2, start);
     if q.coords.iter().all(|x| x.is_finite()) {
         q
     } else {

@@ -318,3 +318,34 @@ fn dtr_low_withholds_output() {
     f.set_reply_timeout(Duration::from_millis(100));
     assert!(matches!(f.point(), Err(Error::Timeout { .. })));
 }
+
+#[test]
+fn reference_frame_angle_align_and_boresight() {
+    use nalgebra::UnitQuaternion;
+    let pose = section_15_4_pose();
+    let mut f = Flock::new(standalone_port(Static(pose)), Options::default());
+    f.set_format(0, RecordFormat::Quaternion).unwrap();
+    let frame = EulerAngles {
+        azimuth: 90f64.to_radians(),
+        elevation: 0.0,
+        roll: 0.0,
+    };
+    let rf = UnitQuaternion::from_rotation_matrix(&frame.rotation());
+    f.set_reference_frame(0, frame).unwrap();
+    let q = f.point().unwrap()[0].record.orientation.unwrap();
+    assert!(q.angle_to(&(rf.inverse() * pose.orientation)) < 2e-3);
+    f.set_reference_frame(0, EulerAngles::default()).unwrap();
+    f.set_angle_align(0, frame).unwrap();
+    let q = f.point().unwrap()[0].record.orientation.unwrap();
+    assert!(q.angle_to(&(pose.orientation * rf.inverse())) < 2e-3);
+    f.boresight(0).unwrap();
+    let q = f.point().unwrap()[0].record.orientation.unwrap();
+    assert!(
+        q.angle() < 2e-3,
+        "boresight zeroes the orientation: {}",
+        q.angle()
+    );
+    f.boresight_remove(0).unwrap();
+    let q = f.point().unwrap()[0].record.orientation.unwrap();
+    assert!(q.angle_to(&pose.orientation) < 2e-3);
+}
