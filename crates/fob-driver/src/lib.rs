@@ -80,3 +80,8 @@ pub use record::{Options, QuaternionConvention, Record, TimedRecord};
 pub use replay::Replay;
 pub use reply::Reply;
 pub use transport::{Serial, Transport};
+
+/// The README's examples, compiled as doctests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
