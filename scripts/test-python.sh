@@ -35,7 +35,9 @@ echo "== fresh venv $venv" >&2
 rm -rf "$venv"
 "$python" -m venv "$venv"
 constraints="$target/wheel-venv-constraints.txt"
-"$python" -m pip freeze --exclude-editable > "$constraints"
+# pin the test tools to the project venv's versions (and reuse its pip cache); never the
+# package under test itself
+"$python" -m pip freeze --exclude-editable | grep -iv '^dualeuler\b' > "$constraints" || true
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -c "$constraints" \
   "$wheel" numpy scipy pytest hypothesis mypy
 

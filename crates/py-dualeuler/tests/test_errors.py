@@ -221,3 +221,21 @@ def test_arbitrary_finite_inputs_raise_only_documented_errors(
             arrays = list(out) if isinstance(out, tuple) else [out.angles, out.translations]
             for a in arrays[:4]:
                 assert not np.isnan(a).any()
+
+
+@pytest.mark.parametrize(
+    "cls",
+    [
+        dualeuler.DualEulerError,
+        dualeuler.ShapeError,
+        dualeuler.NonFiniteError,
+        dualeuler.SequenceError,
+        dualeuler.RotationError,
+        dualeuler.FitError,
+    ],
+)
+def test_exceptions_pickle(cls: type[Exception]) -> None:
+    import pickle
+
+    back = pickle.loads(pickle.dumps(cls("message")))
+    assert type(back) is cls and str(back) == "message"

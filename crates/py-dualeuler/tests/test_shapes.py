@@ -78,7 +78,12 @@ def test_extract_shapes_and_round_trip(
     assert result.angles.shape == result.translations.shape == result.unrepresented.shape == vec
     assert result.conditioning.shape == result.locked.shape == scalar
     R2, t2 = dualeuler.compose(seq, result.angles, result.translations)
-    np.testing.assert_allclose(R2, np.broadcast_to(R, R2.shape), atol=1e-12)
+    # at a locked frame the third angle is forced to 0, which costs O(conditioning) in the
+    # rotation (conditioning < lock threshold); elsewhere the rotation is exact to rounding
+    locked = np.atleast_1d(result.locked)
+    error = np.abs(R2 - np.broadcast_to(R, R2.shape)).reshape(len(locked), -1).max(axis=1)
+    assert np.all(error[~locked] < 1e-12)
+    assert np.all(error[locked] < 4 * dualeuler.DEFAULT_LOCK_THRESHOLD)
     bound = 1e-9 * (1 + np.abs(t).max()) / max(float(result.conditioning.min()), 1e-300)
     np.testing.assert_allclose(
         t2 + result.unrepresented, np.broadcast_to(t, t2.shape), atol=min(bound, 1e-3)

@@ -35,6 +35,17 @@ def test_concurrent_extract_and_compose(rng: np.random.Generator) -> None:
         np.testing.assert_array_equal(t2, t_ref)
 
 
+def test_concurrent_fit(rng: np.random.Generator) -> None:
+    reference = rng.uniform(-30, 30, size=(5, 3))
+    R = random_rotations(rng, 5_000)
+    current = np.einsum("nij,mj->nmi", R, reference)
+    expected = dualeuler.fit(reference, current).rotations
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(lambda _: dualeuler.fit(reference, current).rotations, range(6)))
+    for rotations in results:
+        np.testing.assert_array_equal(rotations, expected)
+
+
 def test_python_thread_progresses_during_a_long_call(rng: np.random.Generator) -> None:
     # a pure-Python thread keeps counting while extract runs; with the GIL held it could only
     # run between calls. We only check that it ran and that both finished.
