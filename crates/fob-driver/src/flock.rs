@@ -20,8 +20,10 @@ use crate::transport::{Serial, Transport};
 pub const RESET_HOLD: Duration = Duration::from_secs(1);
 /// Wait after releasing RTS before talking to the Bird (§2.2).
 pub const RESET_SETTLE: Duration = Duration::from_secs(2);
-/// Drain time after stopping a stream (MAN p.101, p.103: ≥ 10 ms).
-pub const STOP_DRAIN: Duration = Duration::from_millis(10);
+/// Quiet time that ends the drain after stopping a stream. The manual asks for ≥ 10 ms
+/// (MAN p.101, p.103); three measurement periods at ≈103 Hz also cover a host (or an
+/// emulator) that is slow to react, so no stale record reaches the next command.
+pub const STOP_DRAIN: Duration = Duration::from_millis(30);
 /// Wait after FBB RESET (ATAMAI/IGSTK 600 ms; §2.2).
 pub const FBB_RESET_WAIT: Duration = Duration::from_millis(600);
 
@@ -262,6 +264,8 @@ impl<T: Transport> Flock<T> {
         if self.streaming {
             self.stop()?;
         }
+        // A stale byte would be taken for the reply.
+        self.port.clear_input()?;
         self.send(unit, command)?;
         self.read_exact_reply(command.command_byte(), n)
     }
@@ -600,6 +604,7 @@ impl<T: Transport> Flock<T> {
             self.stop()?;
         }
         self.queue.clear();
+        self.port.clear_input()?;
         self.decoder.clear();
         if self.group || self.birds.len() <= 1 {
             self.send(PORT_UNIT, Command::Point)?;
@@ -627,6 +632,8 @@ impl<T: Transport> Flock<T> {
         }
         if !self.streaming {
             self.queue.clear();
+            // Nothing received before the STREAM command belongs to the stream (§16 step 3).
+            self.port.clear_input()?;
             self.decoder.clear();
             self.relayout();
             self.send(PORT_UNIT, Command::Stream)?;
@@ -639,7 +646,8 @@ impl<T: Transport> Flock<T> {
         })
     }
 
-    /// Stop streaming (`?` or `B`, see [`StopCommand`]), drain ≥ 10 ms (MAN p.101, p.103)
+    /// Stop streaming (`?` or `B`, see [`StopCommand`]), drain until [`STOP_DRAIN`] of quiet
+    /// (MAN p.101, p.103: ≥ 10 ms), flush the input,
     /// and return the complete records that were still in flight, so none is lost.
     pub fn stop(&mut self) -> Result<Vec<TimedRecord>> {
         let was = std::mem::replace(&mut self.streaming, false);
@@ -676,6 +684,7 @@ impl<T: Transport> Flock<T> {
             }
         };
         self.port.set_read_timeout(Duration::from_millis(50))?;
+        self.port.clear_input()?;
         self.decoder.clear();
         if cmd == Command::Point {
             // The record answering the `B` is not a stream record.
