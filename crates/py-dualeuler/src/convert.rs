@@ -1,10 +1,10 @@
 //! Conversions between Python array-likes and the plain Rust data the kernels work on.
 //!
-//! One place only (style guide §14.5): every array argument goes through [`frames`], which
-//! accepts anything `numpy.asarray` accepts with a real numeric dtype, checks the shape,
-//! emptiness and finiteness, and copies the data into an owned C-order `Vec<f64>` while the
-//! interpreter is attached, so the kernels can then run detached. Outputs go back through
-//! [`to_array`].
+//! One place only (style guide §14.5): every array argument goes through [`real_array`]
+//! (`numpy.asarray` and a real-dtype check) and [`frames_with`] ([`frames`] in the common case),
+//! which check the shape, emptiness and finiteness and copy the data into an owned C-order
+//! `Vec<f64>` while the interpreter is attached, so the kernels can then run detached. Outputs
+//! go back through [`to_array`] / [`finite_array`].
 //!
 //! Storage trap (style guide §7.2): nalgebra's `Matrix3` is column-major, numpy's C order is
 //! row-major. [`matrix_from_rows`] and [`write_rows`] are the only two places that cross
@@ -44,9 +44,14 @@ impl FrameShape {
         }
     }
 
-    /// The number of values in one frame.
-    pub(crate) fn len(self) -> usize {
-        self.dims().iter().product()
+    /// The number of values in one frame (without allocating: it is called per frame).
+    pub(crate) const fn len(self) -> usize {
+        match self {
+            Self::Vector => 3,
+            Self::Matrix => 9,
+            Self::Markers(m) => 3 * m,
+            Self::PerMarker(m) => m,
+        }
     }
 
     /// `"(N, 3) or (3,)"` (or only `"(3,)"` without a frame axis), for error messages.
@@ -267,7 +272,7 @@ fn ensure_finite(data: &[f64], name: &str, frame_len: usize, batched: bool) -> P
         None => Ok(()),
         Some(bad) => {
             let at = if batched {
-                format!(" at frame {}", bad / frame_len)
+                format!(" at frame {}", bad / frame_len.max(1))
             } else {
                 String::new()
             };
