@@ -233,7 +233,6 @@ impl std::error::Error for Error {
             Error::Serial(e) => Some(e),
             Error::Io(e) | Error::Disconnected(e) => Some(e),
             Error::Decode(e) => Some(e),
-            Error::Device(_) => None,
             _ => None,
         }
     }

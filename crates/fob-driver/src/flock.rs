@@ -277,6 +277,23 @@ impl<T: Transport> Flock<T> {
         Ok(Reply::parse(parameter, &bytes, self.mode, &self.options)?)
     }
 
+    /// EXAMINE VALUE, keeping the reply only if `pick` accepts its variant; otherwise
+    /// [`Error::UnexpectedResponse`] with the raw bytes.
+    fn examine_as<R>(
+        &mut self,
+        unit: u8,
+        parameter: Parameter,
+        pick: impl FnOnce(Reply) -> Option<R>,
+    ) -> Result<R> {
+        let n = parameter.reply_len(self.mode);
+        let bytes = self.request(unit, Command::Examine(parameter), n)?;
+        let reply = Reply::parse(parameter, &bytes, self.mode, &self.options)?;
+        pick(reply).ok_or(Error::UnexpectedResponse {
+            command: b'O',
+            got: bytes,
+        })
+    }
+
     /// CHANGE VALUE on `unit` (no reply, MAN p.111).
     pub fn change(&mut self, unit: u8, change: Change) -> Result<()> {
         if self.streaming {
@@ -288,10 +305,14 @@ impl<T: Transport> Flock<T> {
     /// Read the error register of `unit` (EXAMINE 10, which clears it, MAN p.119):
     /// `Err(Error::Device)` when a code is set.
     pub fn check_error(&mut self, unit: u8) -> Result<()> {
-        match self.examine(unit, Parameter::ErrorCode)? {
-            Reply::ErrorCode(e) if e.code == 0 => Ok(()),
-            Reply::ErrorCode(e) => Err(Error::Device(e)),
-            other => Err(unexpected(b'O', &other)),
+        let e = self.examine_as(unit, Parameter::ErrorCode, |r| match r {
+            Reply::ErrorCode(e) => Some(e),
+            _ => None,
+        })?;
+        if e.code == 0 {
+            Ok(())
+        } else {
+            Err(Error::Device(e))
         }
     }
 
@@ -329,29 +350,38 @@ impl<T: Transport> Flock<T> {
         self.streaming = true; // whatever the Bird was doing, end it first
         self.stop_with = StopCommand::Point;
         self.stop()?;
-        let revision = match self.examine(0, Parameter::SoftwareRevision)? {
-            Reply::SoftwareRevision { major, minor } => (major, minor),
-            other => return Err(unexpected(b'O', &other)),
-        };
-        let crystal_mhz = match self.examine(0, Parameter::CrystalSpeed)? {
-            Reply::CrystalMhz(m) => m,
-            other => return Err(unexpected(b'O', &other)),
-        };
-        let model = match self.examine(0, Parameter::ModelId)? {
-            Reply::ModelId(m) => m,
-            other => return Err(unexpected(b'O', &other)),
-        };
-        let address = match self.examine(0, Parameter::FbbAddress)? {
-            Reply::Byte(a) => a,
-            other => return Err(unexpected(b'O', &other)),
-        };
+        let revision = self.examine_as(0, Parameter::SoftwareRevision, |r| match r {
+            Reply::SoftwareRevision { major, minor } => Some((major, minor)),
+            _ => None,
+        })?;
+        let crystal_mhz = self.examine_as(0, Parameter::CrystalSpeed, |r| match r {
+            Reply::CrystalMhz(m) => Some(m),
+            _ => None,
+        })?;
+        let model = self.examine_as(0, Parameter::ModelId, |r| match r {
+            Reply::ModelId(m) => Some(m),
+            _ => None,
+        })?;
+        let address = self.examine_as(0, Parameter::FbbAddress, |r| match r {
+            Reply::Byte(a) => Some(a),
+            _ => None,
+        })?;
         let mode = if revision >= (3, 67) {
-            match self.examine(0, Parameter::AddressingMode)? {
-                Reply::AddressingMode(m) => m,
-                other => return Err(unexpected(b'O', &other)),
-            }
+            self.examine_as(0, Parameter::AddressingMode, |r| match r {
+                Reply::AddressingMode(m) => Some(m),
+                _ => None,
+            })?
         } else {
-            AddressingMode::Normal
+            // Before 3.67 there is no parameter 19; status bit B10 tells expanded (MAN p.112).
+            let status = self.examine_as(0, Parameter::Status, |r| match r {
+                Reply::Status(s) => Some(s),
+                _ => None,
+            })?;
+            if status.expanded_addressing() {
+                AddressingMode::Expanded
+            } else {
+                AddressingMode::Normal
+            }
         };
         self.mode = mode;
         self.master = address;
@@ -362,15 +392,15 @@ impl<T: Transport> Flock<T> {
             let scale = match self.options.scale_override {
                 Some(s) => s,
                 None if model.is_erc() => Scale::Inches144,
-                None => match self.examine(0, Parameter::PositionScaling)? {
-                    Reply::PositionScaling(s) => s,
-                    other => return Err(unexpected(b'O', &other)),
-                },
+                None => self.examine_as(0, Parameter::PositionScaling, |r| match r {
+                    Reply::PositionScaling(s) => Some(s),
+                    _ => None,
+                })?,
             };
-            let format = match self.examine(0, Parameter::Status)? {
-                Reply::Status(s) => s.format().unwrap_or(RecordFormat::PositionAngles),
-                other => return Err(unexpected(b'O', &other)),
-            };
+            let format = self.examine_as(0, Parameter::Status, |r| match r {
+                Reply::Status(s) => Some(s.format().unwrap_or(RecordFormat::PositionAngles)),
+                _ => None,
+            })?;
             self.birds = vec![BirdLayout {
                 scale,
                 ..BirdLayout::new(0, format)
@@ -400,10 +430,10 @@ impl<T: Transport> Flock<T> {
         self.port.wait(self.options.auto_config_guard);
         self.send(PORT_UNIT, Command::Change(Change::AutoConfig(units)))?;
         self.port.wait(self.options.auto_config_guard);
-        let status = match self.examine(PORT_UNIT, Parameter::FlockStatus)? {
-            Reply::FlockStatus(s) => s,
-            other => return Err(unexpected(b'O', &other)),
-        };
+        let status = self.examine_as(PORT_UNIT, Parameter::FlockStatus, |r| match r {
+            Reply::FlockStatus(s) => Some(s),
+            _ => None,
+        })?;
         self.check_error(PORT_UNIT)?;
         let ert = status.iter().any(|u| u.accessible() && u.is_ert());
         let scale = self.options.scale_override.unwrap_or(if ert {
@@ -754,17 +784,6 @@ fn angle_words(a: EulerAngles) -> [i16; 3] {
 /// Timeouts and would-block both mean "nothing yet".
 fn is_timeout(e: &std::io::Error) -> bool {
     matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock)
-}
-
-fn unexpected(command: u8, reply: &Reply) -> Error {
-    Error::UnexpectedResponse {
-        command,
-        got: format!("{reply:?}")
-            .into_bytes()
-            .into_iter()
-            .take(32)
-            .collect(),
-    }
 }
 
 /// The power-up view of the unit on the port (MAN p.39: POSITION/ANGLES, 36 in).

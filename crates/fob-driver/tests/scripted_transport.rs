@@ -283,3 +283,21 @@ fn examine_typed_reply_through_driver() {
         Reply::Hemisphere(Hemisphere::Upper)
     );
 }
+
+#[test]
+fn identify_old_firmware_reads_b10_for_expanded_addressing() {
+    let script = Script::new(vec![
+        step("42", ""),
+        step("4F 01", "03 40"), // 3.64: no parameter 19
+        step("4F 02", "14 00"),
+        bytes_step("4F 0F", b"6DFOB     ".to_vec()),
+        step("4F 15", "02"),
+        step("4F 00", "08 44"), // B14, B10 expanded, PA
+    ]);
+    let mut f = Flock::new(script, Options::default());
+    let info = f.identify().unwrap();
+    assert_eq!(info.mode, fob_driver::AddressingMode::Expanded);
+    assert_eq!(info.address, 2);
+    // Old firmware: streams are stopped with B (MAN p.101).
+    assert!(f.transport().done());
+}
