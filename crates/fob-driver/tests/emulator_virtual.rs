@@ -349,3 +349,27 @@ fn reference_frame_angle_align_and_boresight() {
     let q = f.point().unwrap()[0].record.orientation.unwrap();
     assert!(q.angle_to(&pose.orientation) < 2e-3);
 }
+
+#[test]
+fn every_examine_parameter_parses_from_the_emulator() {
+    use fob_driver::Parameter;
+    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
+    let mut f = Flock::new(port, Options::default());
+    f.identify().unwrap();
+    f.auto_configure(2).unwrap();
+    for p in Parameter::ALL {
+        for unit in [0, 2] {
+            let r = f.examine(unit, p);
+            assert!(r.is_ok(), "EXAMINE {} on unit {unit}: {r:?}", p.number());
+        }
+    }
+    let r = f.examine(0, Parameter::AutoConfig).unwrap();
+    let fob_driver::Reply::AutoConfig(a) = r else {
+        panic!("{r:?}")
+    };
+    assert!(a.is_running(1) && a.is_running(2) && !a.is_running(3));
+    assert_eq!(
+        f.examine(2, Parameter::FbbAddress).unwrap(),
+        fob_driver::Reply::Byte(2)
+    );
+}
