@@ -373,3 +373,23 @@ fn every_examine_parameter_parses_from_the_emulator() {
         fob_driver::Reply::Byte(2)
     );
 }
+
+#[test]
+fn expanded_and_super_expanded_addressing_end_to_end() {
+    use fob_driver::AddressingMode;
+    for mode in [AddressingMode::Expanded, AddressingMode::SuperExpanded] {
+        let mut cfg = EmulatorConfig::flock(3);
+        cfg.mode = mode;
+        let port = VirtualPort::new(Emulator::new(cfg, Box::new(Counter)));
+        let mut f = Flock::new(port, Options::default());
+        assert_eq!(f.identify().unwrap().mode, mode);
+        let units = f.auto_configure(3).unwrap();
+        assert_eq!(units.len(), mode.flock_status_len());
+        f.set_format(3, RecordFormat::Position).unwrap();
+        f.set_group_mode(true).unwrap();
+        let recs = f.point().unwrap();
+        assert_eq!(recs.len(), 3);
+        assert_eq!(recs[2].record.format, RecordFormat::Position);
+        assert_eq!(recs[2].record.address, Some(3));
+    }
+}
