@@ -201,7 +201,9 @@ pub enum Smoothing {
     /// (a grid of 0.1 decade over the whole range from interpolation to a straight line, then
     /// golden-section refinement around the best grid point).
     Gcv,
-    /// Use this `λ` (≥ 0, the weight of `∫ f''²`; 0 interpolates).
+    /// Use this `λ` (≥ 0, the weight of `∫ f''²`; 0 interpolates). Values beyond
+    /// `10⁴⁰ · tr R / tr QᵀQ`, where the fit is the least-squares line to machine precision,
+    /// are clamped to it (and [`SplineFit::lambda`] reports the clamped value).
     Lambda(f64),
     /// Choose `λ` so that the effective number of degrees of freedom `tr H(λ)` equals this
     /// value, which must lie in `(2, n]` (`n` present samples).
@@ -355,6 +357,10 @@ impl SplineFit {
         (dof > 0.0).then(|| self.rss / dof)
     }
 }
+
+/// Search and clamping range of the scale-free smoothing level `log10 ρ`,
+/// `λ = ρ · tr R / tr QᵀQ`.
+const MAX_LOG_RHO: f64 = 40.0;
 
 /// The banded matrices of Reinsch's formulation for one set of knots and data
 /// (Green & Silverman 1994, §2.1.2 and §2.3.3).
@@ -565,10 +571,16 @@ impl<'a> Reinsch<'a> {
         10f64.powf(u) * self.scale
     }
 
+    /// The largest `λ` used: `ρ = 10^MAX_LOG_RHO`, where the fit is the least-squares line to
+    /// machine precision and larger values could only overflow.
+    fn max_lambda(&self) -> f64 {
+        self.lambda_at(MAX_LOG_RHO)
+    }
+
     /// The search range in `u = log10 ρ`: from near interpolation to near a straight line.
     fn search_range(&self) -> (f64, f64) {
         const STEP: f64 = 0.5;
-        const MAX_STEPS: usize = 100;
+        const MAX_STEPS: usize = (MAX_LOG_RHO / STEP) as usize;
         let n = self.n() as f64;
         let margin = 1e-3 * (n - 2.0);
         let mut lo = 0.0;
@@ -647,12 +659,13 @@ impl<'a> Reinsch<'a> {
             return 0.0;
         }
         let edf = |u: f64| self.solve(self.lambda_at(u)).edf;
+        // bracket within ±MAX_LOG_RHO decades; beyond, tr H is n or 2 to machine precision
         let mut lo = 0.0;
-        while edf(lo) < dof {
+        while lo > -MAX_LOG_RHO && edf(lo) < dof {
             lo -= 1.0;
         }
         let mut hi = 0.0;
-        while edf(hi) > dof {
+        while hi < MAX_LOG_RHO && edf(hi) > dof {
             hi += 1.0;
         }
         while hi - lo > TOL {
@@ -772,7 +785,7 @@ pub fn smoothing_spline(
             if !(lambda.is_finite() && lambda >= 0.0) {
                 return Err(SmoothError::InvalidLambda { lambda });
             }
-            (lambda, false)
+            (lambda.min(problem.max_lambda()), false)
         }
         Smoothing::EffectiveDof(dof) => {
             if !(dof > 2.0 && dof <= n as f64) {

@@ -30,10 +30,16 @@ const EPS_GCV: f64 = 1e-9;
 /// mpmath trace, `spline_nonuniform_edf_mp.csv`, shows ours off by up to 1.3e-8 relative at
 /// λ = 30 λ_GCV and the brute-force reference by up to 2e-9).
 const EPS_GCV_ILL: f64 = 3e-8;
-/// GCV minimiser against the tightly converged reference minimiser (relative): the GCV curve
-/// is flat at its minimum, so λ is resolved only to about the square root of the score's
-/// relative precision.
-const EPS_LAMBDA: f64 = 1e-4;
+/// GCV minimiser against the tightly converged reference minimiser (relative), equally
+/// spaced case (observed 6e-9). The GCV curve is flat at its minimum, so λ is resolved only
+/// to about the square root of the score's relative precision.
+const EPS_LAMBDA: f64 = 1e-6;
+/// The same on the ill-conditioned non-uniform case (score precision ~1e-8, observed λ
+/// difference 1e-4 at equal GCV scores to 1e-10).
+const EPS_LAMBDA_ILL: f64 = 1e-3;
+/// Against scipy's own GCV λ: its bounded Brent search stops at `xatol = 1e-5` absolute,
+/// 1.8e-6 relative at λ ≈ 5.6.
+const EPS_LAMBDA_SCIPY: f64 = 5e-6;
 
 fn data_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -271,20 +277,16 @@ fn gcv_score_and_dof_match_brute_force_trace() {
 
 #[test]
 fn gcv_lambda_matches_the_reference_minimiser() {
-    for case in ["uniform", "nonuniform"] {
+    for (case, eps) in [("uniform", EPS_LAMBDA), ("nonuniform", EPS_LAMBDA_ILL)] {
         let meta = format!("spline_{case}_meta.csv");
         let d = read_csv(&format!("spline_{case}_data.csv"));
         let fit = smoothing_spline(&d[0], &d[1], &SplineOptions::default()).unwrap();
         assert!(!fit.gcv_at_bound);
-        assert_relative_eq!(
-            fit.lambda,
-            read_meta(&meta, "lam_ref"),
-            max_relative = EPS_LAMBDA
-        );
+        assert_relative_eq!(fit.lambda, read_meta(&meta, "lam_ref"), max_relative = eps);
         assert_relative_eq!(
             fit.effective_dof,
             read_meta(&meta, "edf_ref"),
-            max_relative = EPS_LAMBDA
+            max_relative = eps
         );
         assert!(fit.gcv <= read_meta(&meta, "gcv_ref") * (1.0 + EPS_GCV));
     }
@@ -299,7 +301,7 @@ fn gcv_fit_matches_scipy_where_scipy_is_not_capped() {
     assert_relative_eq!(
         fit.lambda,
         read_meta("spline_uniform_meta.csv", "lam_scipy"),
-        max_relative = EPS_LAMBDA
+        max_relative = EPS_LAMBDA_SCIPY
     );
     for k in 0..d[0].len() {
         assert_relative_eq!(fit.values[k], fit_ref[2][k], epsilon = 1e-5);
@@ -381,6 +383,19 @@ fn limits_interpolation_and_straight_line() {
         assert_relative_eq!(fit.values[k], my + slope * (x[k] - mx), epsilon = 1e-6);
     }
     assert_relative_eq!(fit.effective_dof, 2.0, epsilon = 1e-6);
+    // an enormous λ is clamped, not overflowed
+    let fit = smoothing_spline(x, y, &lam_opts(f64::MAX)).unwrap();
+    assert!(fit.lambda < f64::MAX && fit.gcv.is_finite());
+    for k in 0..x.len() {
+        assert_relative_eq!(fit.values[k], my + slope * (x[k] - mx), epsilon = 1e-6);
+    }
+    // a degrees-of-freedom target a hair above 2 terminates with a finite fit
+    let opts = SplineOptions {
+        smoothing: Smoothing::EffectiveDof(2.0 + 1e-15),
+        ..Default::default()
+    };
+    let fit = smoothing_spline(x, y, &opts).unwrap();
+    assert!(fit.values.iter().all(|v| v.is_finite()));
     // a straight line is in the null space of the penalty: GCV returns it unchanged
     let line: Vec<f64> = x.iter().map(|&a| 3.0 - 0.25 * a).collect();
     let fit = smoothing_spline(x, &line, &SplineOptions::default()).unwrap();
@@ -504,4 +519,10 @@ fn trajectory_smooths_each_axis_like_the_scalar_fit() {
     for k in 0..p.len() {
         assert_eq!(traj.points[k].x, x_only.values[k]);
     }
+    // a missing marker (all three coordinates NaN) is filled on every axis
+    let mut q = p.clone();
+    q[30] = Vector3::repeat(f64::NAN);
+    let traj = smooth_trajectory(&d[0], &q, &SplineOptions::default()).unwrap();
+    assert!(traj.axes.iter().all(|a| a.filled == vec![30]));
+    assert!(traj.points[30].iter().all(|v| v.is_finite()));
 }
