@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the dualeuler wheel, installs it into a fresh virtual environment and runs the Python
-# tests, stubtest and mypy against the installed wheel (style guide §12 step 6).
+# tests, stubtest and mypy (package, tests, bench) against the installed wheel (style guide §12
+# step 6).
 #
 # Usage: scripts/test-python.sh [pytest arguments...]
 # Works from any clone location on a fresh machine: the tools come from scripts/venv.sh (the
@@ -65,7 +66,9 @@ fi
 echo "== stubtest dualeuler._core" >&2
 "$venv/bin/python" -m mypy.stubtest dualeuler._core
 
-echo "== mypy --strict -p dualeuler" >&2
-"$venv/bin/python" -m mypy --strict --no-incremental -p dualeuler
+echo "== mypy --strict: the package, and the tests and bench through the stubs" >&2
+mypy=("$venv/bin/python" -m mypy --config-file "$root/$crate/pyproject.toml" --no-incremental)
+"${mypy[@]}" -p dualeuler
+"${mypy[@]}" "$root/$crate/tests" "$root/$crate/bench"
 
 echo "== all Python checks passed" >&2

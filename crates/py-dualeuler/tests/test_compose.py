@@ -76,7 +76,7 @@ def test_single_frame_broadcasts_against_many(rng: np.random.Generator) -> None:
     "dtype", [np.float16, np.float32, np.float64, np.longdouble, np.int32, np.int64, np.uint8]
 )
 def test_any_real_dtype_is_accepted(dtype: type) -> None:
-    angles = np.array([1, 0, 2]).astype(dtype)
+    angles: np.ndarray = np.array([1, 0, 2]).astype(dtype)
     R, t = dualeuler.compose("ZYX", angles, np.array([3, 4, 5]).astype(dtype))
     R_ref, t_ref = dualeuler.compose("ZYX", [1.0, 0.0, 2.0], [3.0, 4.0, 5.0])
     assert R.dtype == np.float64 and t.dtype == np.float64

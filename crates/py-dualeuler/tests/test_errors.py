@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
-
 import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,40 +18,50 @@ import dualeuler
 I3 = np.eye(3)
 V3 = np.array([1.0, 2.0, 3.0])
 
-# (name, call(first, second), good first, good second, kind of first, kind of second)
-Call = Callable[[Any, Any], object]
-CALLS: list[tuple[str, Call, Any, Any, str, str, tuple[str, str]]] = [
-    ("compose", lambda a, b: dualeuler.compose("ZYX", a, b), V3, V3, "vector", "vector",
-     ("angles", "translations")),
-    ("extract", lambda a, b: dualeuler.extract("ZYX", a, b), I3, V3, "matrix", "vector",
-     ("R", "t")),
-    ("dual_matrix", dualeuler.dual_matrix, I3, V3, "matrix", "vector", ("R", "t")),
-    ("rigid_motion", dualeuler.rigid_motion, I3, np.zeros((3, 3)), "matrix", "matrix",
-     ("R", "S")),
-    ("screw_axis", dualeuler.screw_axis, I3, V3, "matrix", "vector", ("R", "t")),
+
+@dataclass(frozen=True)
+class Case:
+    """A function of two array arguments, with good values, their kinds and names."""
+
+    name: str
+    call: Callable[[Any, Any], object]
+    good: tuple[Any, Any]
+    kinds: tuple[str, str]
+    names: tuple[str, str]
+
+    def with_bad(self, which: int, bad: Any) -> object:
+        """Calls the function with argument `which` replaced by `bad`."""
+        args = list(self.good)
+        args[which] = bad
+        return self.call(*args)
+
+
+CASES = [
+    Case("compose", lambda a, b: dualeuler.compose("ZYX", a, b), (V3, V3),
+         ("vector", "vector"), ("angles", "translations")),
+    Case("extract", lambda a, b: dualeuler.extract("ZYX", a, b), (I3, V3),
+         ("matrix", "vector"), ("R", "t")),
+    Case("dual_matrix", dualeuler.dual_matrix, (I3, V3), ("matrix", "vector"), ("R", "t")),
+    Case("rigid_motion", dualeuler.rigid_motion, (I3, np.zeros((3, 3))),
+         ("matrix", "matrix"), ("R", "S")),
+    Case("screw_axis", dualeuler.screw_axis, (I3, V3), ("matrix", "vector"), ("R", "t")),
 ]
-IDS = [c[0] for c in CALLS]
+IDS = [c.name for c in CASES]
 
 EXPECTED = {"vector": r"\(N, 3\) or \(3,\)", "matrix": r"\(N, 3, 3\) or \(3, 3\)"}
-WRONG_SHAPES = {
+WRONG_SHAPES: dict[str, list[Any]] = {
     "vector": [np.zeros(2), np.zeros(4), np.zeros((5, 2)), np.zeros((2, 3, 1)), np.float64(1.0)],
     "matrix": [np.zeros((5, 3)), np.zeros(9), np.zeros((3, 4)), np.zeros((2, 3, 3, 1)), 1.0],
 }
 
 
-def arguments(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]], which: int, bad: Any) -> tuple[Any, Any]:
-    _, _, a, b, _, _, _ = call
-    return (bad, b) if which == 0 else (a, bad)
-
-
-@pytest.mark.parametrize("call", CALLS, ids=IDS)
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 @pytest.mark.parametrize("which", [0, 1])
-def test_wrong_shape(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]], which: int) -> None:
-    kind = call[4 + which]
-    name = call[6][which]
+def test_wrong_shape(case: Case, which: int) -> None:
+    kind, name = case.kinds[which], case.names[which]
     for bad in WRONG_SHAPES[kind]:
         with pytest.raises(dualeuler.ShapeError, match=f"^{name} must have shape {EXPECTED[kind]}, got"):
-            call[1](*arguments(call, which, bad))
+            case.with_bad(which, bad)
 
 
 def test_shape_message_is_exact() -> None:
@@ -60,36 +70,35 @@ def test_shape_message_is_exact() -> None:
     assert str(info.value) == "R must have shape (N, 3, 3) or (3, 3), got (5, 3)"
 
 
-@pytest.mark.parametrize("call", CALLS, ids=IDS)
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 @pytest.mark.parametrize("which", [0, 1])
-def test_empty(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]], which: int) -> None:
-    kind = call[4 + which]
-    empty = np.zeros((0, 3)) if kind == "vector" else np.zeros((0, 3, 3))
+def test_empty(case: Case, which: int) -> None:
+    empty = np.zeros((0, 3)) if case.kinds[which] == "vector" else np.zeros((0, 3, 3))
     with pytest.raises(dualeuler.ShapeError, match="at least one frame"):
-        call[1](*arguments(call, which, empty))
+        case.with_bad(which, empty)
     with pytest.raises(dualeuler.ShapeError):
-        call[1](*arguments(call, which, []))
+        case.with_bad(which, [])
 
 
-@pytest.mark.parametrize("call", CALLS, ids=IDS)
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 @pytest.mark.parametrize("which", [0, 1])
 @pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
-def test_non_finite(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]], which: int, value: float) -> None:
-    good = np.array(call[2 + which], dtype=float)
+def test_non_finite(case: Case, which: int, value: float) -> None:
+    good = np.array(case.good[which], dtype=float)
     batch = np.stack([good] * 4)
     batch[2].flat[1] = value
     with pytest.raises(dualeuler.NonFiniteError, match=r"NaN or infinity \(frame 2\)"):
-        call[1](*arguments(call, which, batch))
+        case.with_bad(which, batch)
     single = good.copy()
     single.flat[0] = value
     with pytest.raises(dualeuler.NonFiniteError):
-        call[1](*arguments(call, which, single))
+        case.with_bad(which, single)
 
 
-@pytest.mark.parametrize("call", CALLS, ids=IDS)
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 @pytest.mark.parametrize("which", [0, 1])
-def test_wrong_dtype(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]], which: int) -> None:
-    good = np.array(call[2 + which], dtype=float)
+def test_wrong_dtype(case: Case, which: int) -> None:
+    good = np.array(case.good[which], dtype=float)
     bads = [
         good.astype(np.complex128),
         good.astype(object),
@@ -100,21 +109,21 @@ def test_wrong_dtype(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]]
     ]
     for bad in bads:
         with pytest.raises(TypeError, match="must be an array of real numbers, got dtype"):
-            call[1](*arguments(call, which, bad))
+            case.with_bad(which, bad)
 
 
-@pytest.mark.parametrize("call", CALLS, ids=IDS)
-def test_ragged_lists(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]]) -> None:
-    with pytest.raises(dualeuler.ShapeError):
-        call[1](*arguments(call, 0, [[1.0, 2.0, 3.0], [1.0, 2.0]]))
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_ragged_lists(case: Case) -> None:
+    with pytest.raises(dualeuler.ShapeError, match="rectangular"):
+        case.with_bad(0, [[1.0, 2.0, 3.0], [1.0, 2.0]])
 
 
-@pytest.mark.parametrize("call", CALLS, ids=IDS)
-def test_mismatched_frame_counts(call: tuple[str, Call, Any, Any, str, str, tuple[str, str]]) -> None:
-    a = np.stack([call[2]] * 4)
-    b = np.stack([call[3]] * 5)
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_mismatched_frame_counts(case: Case) -> None:
+    a = np.stack([case.good[0]] * 4)
+    b = np.stack([case.good[1]] * 5)
     with pytest.raises(dualeuler.ShapeError, match="same number of frames.*got 4 and 5"):
-        call[1](a, b)
+        case.call(a, b)
 
 
 @pytest.mark.parametrize("seq", ["ZZX", "zxx", "ABC", "ZY", "ZYXZ", "", "ZyX", "zYx", "Z Y", "ΖΥΧ"])
@@ -172,17 +181,18 @@ def test_exception_hierarchy() -> None:
 
 def test_keyword_only_options() -> None:
     with pytest.raises(TypeError):
-        dualeuler.compose("ZYX", V3, V3, True)  # type: ignore[misc]
+        dualeuler.compose("ZYX", V3, V3, True)  # type: ignore[call-arg]
     with pytest.raises(TypeError):
-        dualeuler.extract("ZYX", I3, V3, True)  # type: ignore[misc]
+        dualeuler.extract("ZYX", I3, V3, True)  # type: ignore[call-arg]
 
 
 def test_overflow_is_an_error_not_a_silent_infinity() -> None:
     big = [1e308, 1e308, 1e308]
+    some_big: list[list[float]] = [[0.0, 0.0, 0.0], big]
     with pytest.raises(dualeuler.NonFiniteError, match="the result t is not finite.*overflow"):
         dualeuler.compose("ZYX", big, big)
     with pytest.raises(dualeuler.NonFiniteError, match="at frame 1"):
-        dualeuler.compose("ZYX", big, [[0, 0, 0], big])
+        dualeuler.compose("ZYX", big, some_big)
     with pytest.raises(dualeuler.NonFiniteError, match="overflow"):
         dualeuler.rigid_motion(np.full((3, 3), 1e300), np.full((3, 3), 1e300))
     with pytest.raises(dualeuler.NonFiniteError, match="overflow"):
@@ -218,7 +228,11 @@ def test_arbitrary_finite_inputs_raise_only_documented_errors(
                 out = call()
             except dualeuler.DualEulerError:
                 continue
-            arrays = list(out) if isinstance(out, tuple) else [out.angles, out.translations]
+            if isinstance(out, dualeuler.Extraction):
+                arrays = [out.angles, out.translations]
+            else:
+                assert isinstance(out, tuple)
+                arrays = list(out)
             for a in arrays[:4]:
                 assert not np.isnan(a).any()
 

@@ -109,7 +109,7 @@ def test_result_constructor_checks_shapes() -> None:
     with pytest.raises(dualeuler.SequenceError):
         dualeuler.Extraction("ZZZ", z3, z3, z, np.zeros(2, bool), z3)
     with pytest.raises(TypeError):
-        dualeuler.Extraction("ZYX", z3, z3, z, z, z3)  # locked must be bool
+        dualeuler.Extraction("ZYX", z3, z3, z, z, z3)  # type: ignore[arg-type]  # locked: bool
 
 
 def test_continuous_removes_wraps(rng: np.random.Generator) -> None:

@@ -33,7 +33,8 @@ def markers(rng: np.random.Generator, m: int = 5) -> np.ndarray:
 
 def moved(reference: np.ndarray, R: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Markers under the motions (R, t): shape (N, M, 3) for R (N, 3, 3)."""
-    return np.einsum("nij,mj->nmi", R, reference) + t[:, None, :]
+    out: np.ndarray = np.einsum("nij,mj->nmi", R, reference) + t[:, None, :]
+    return out
 
 
 def test_noise_free_motions_are_recovered(rng: np.random.Generator) -> None:
