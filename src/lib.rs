@@ -19,6 +19,6 @@ scipy strings, upper case intrinsic (moving axes, the paper's choice: ZYX = z, y
 case extrinsic (fixed axes). Each dual angle θ + εd is a rotation θ about and a translation d
 along one axis.";
 pub use dualeuler_core as core;
-pub mod smooth;
-pub mod pivot;
 pub mod anatomy;
+pub mod pivot;
+pub mod smooth;
