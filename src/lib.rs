@@ -8,6 +8,11 @@
 
 pub mod demo;
 
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 /// The `dualeuler` command's help text.
 pub const USAGE: &str = "\
 usage: dualeuler [demo]
