@@ -398,3 +398,42 @@ fn chain_input_errors() {
         Err(AnatomyError::NonFinitePose { frame: 1 })
     );
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn rigid_motion() -> impl Strategy<Value = Isometry3<f64>> {
+        (
+            -500.0..500.0,
+            -500.0..500.0,
+            -500.0..500.0,
+            -3.1..3.1,
+            -1.5..1.5,
+            -3.1..3.1,
+        )
+            .prop_map(|(x, y, z, a, b, c)| pose([x, y, z], [a, b, c]))
+    }
+
+    proptest! {
+        /// Laws: the frame is right-handed and orthonormal and moves with the landmarks, and
+        /// mirroring a right leg gives a left leg whose axes are the mirrored axes reversed.
+        #[test]
+        fn frame_laws(g in rigid_motion(), dx in -15.0..15.0, dy in -15.0..15.0) {
+            let base = right_realistic();
+            let l = ShankLandmarks { tt: base.tt + Vector3::new(dx, dy, 0.0), ..base };
+            let moved = ShankLandmarks { mm: g * l.mm, lm: g * l.lm, hf: g * l.hf, tt: g * l.tt };
+            let f = shank_frame(&moved, Side::Right).unwrap();
+            let r = f.rotation.to_rotation_matrix().into_inner();
+            prop_assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-12);
+            prop_assert!((r.determinant() - 1.0).abs() < 1e-12);
+            let f0 = shank_frame(&l, Side::Right).unwrap();
+            prop_assert!(((g * f0).translation.vector - f.translation.vector).norm() < 1e-9);
+            let fl = shank_frame(&mirrored(&l), Side::Left).unwrap();
+            let m = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0));
+            let r0 = f0.rotation.to_rotation_matrix().into_inner();
+            let rl = fl.rotation.to_rotation_matrix().into_inner();
+            prop_assert!((rl + m * r0).norm() < 1e-12);
+        }
+    }
+}

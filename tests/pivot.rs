@@ -146,3 +146,41 @@ fn bad_input_is_an_error() {
         Err(PivotError::InvalidThreshold { .. })
     ));
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn vector(range: f64) -> impl Strategy<Value = Vector3<f64>> {
+        (-range..range, -range..range, -range..range).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+
+    fn rotation() -> impl Strategy<Value = UnitQuaternion<f64>> {
+        (-PI..PI, -1.5..1.5, -PI..PI)
+            .prop_map(|(a, b, c)| UnitQuaternion::from_euler_angles(a, b, c))
+    }
+
+    proptest! {
+        /// Law: any tip offset and landmark are recovered from noise-free pivoting about two
+        /// axes of any base orientation.
+        #[test]
+        fn recovers_any_tip_and_landmark(
+            tip in vector(200.0),
+            landmark in vector(500.0),
+            base in rotation(),
+            tilt in 0.15f64..0.8,
+        ) {
+            let poses: Vec<Isometry3<f64>> = (0..8)
+                .map(|i| {
+                    let phi = 2.0 * PI * f64::from(i) / 8.0;
+                    let axis = nalgebra::Unit::new_normalize(Vector3::new(phi.cos(), phi.sin(), 0.0));
+                    let r = base * UnitQuaternion::from_axis_angle(&axis, tilt);
+                    Isometry3::from_parts(Translation3::from(landmark - r * tip), r)
+                })
+                .collect();
+            let cal = pivot_calibration(&poses, &PivotOptions::default()).unwrap();
+            prop_assert!((cal.tip_offset - tip).norm() < 1e-8);
+            prop_assert!((cal.landmark.coords - landmark).norm() < 1e-8);
+        }
+    }
+}
