@@ -226,3 +226,23 @@ def test_measured_rotations_are_reorthonormalised(rng: np.random.Generator) -> N
     with pytest.raises(dualeuler.RotationError):
         dualeuler.extract("ZYX", R + 1e-2, np.zeros(3))
     assert dualeuler.extract("ZYX", R + 1e-2, np.zeros(3), tolerance=1.0).angles.shape == (10, 3)
+
+
+def test_storage_order_is_numpy_row_major() -> None:
+    # R[row, col] with column vectors: a +0.5 rad rotation about z has R[1, 0] = +sin 0.5.
+    # Reading numpy's C order as nalgebra's column-major storage would give -0.5.
+    c, s = np.cos(0.5), np.sin(0.5)
+    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    r = dualeuler.extract("ZYX", Rz, np.zeros(3))
+    np.testing.assert_allclose(r.angles, [0.5, 0.0, 0.0], atol=EPS)
+    r_f = dualeuler.extract("ZYX", np.asfortranarray(Rz), np.zeros(3))
+    np.testing.assert_array_equal(r_f.angles, r.angles)
+    R, _ = dualeuler.compose("ZYX", [0.5, 0.0, 0.0], [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(R, Rz, atol=EPS)
+
+
+def test_result_attributes_are_stable(rng: np.random.Generator) -> None:
+    r = dualeuler.extract("ZYX", random_rotations(rng, 3), np.zeros(3))
+    assert r.angles is r.angles
+    assert r.angles.flags.writeable and r.angles.flags.c_contiguous
+    assert r.angles.dtype == np.float64 and r.locked.dtype == np.bool_
