@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import doctest
+import re
+from pathlib import Path
 
 import pytest
 
@@ -41,3 +43,11 @@ def test_docstring_example(test: doctest.DocTest) -> None:
         doctest.DocTestRunner(optionflags=doctest.ELLIPSIS).run(test, out=report.append)
         pytest.fail("".join(report))
     assert result.attempted == len(test.examples)
+
+
+def test_readme_example_runs() -> None:
+    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    assert blocks, "README.md has no python example"
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
