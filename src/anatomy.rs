@@ -363,13 +363,25 @@ impl SensorToSegment {
     }
 
     /// The anatomical frame's pose in the segment's sensor frame.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use dualeuler::anatomy::SensorToSegment;
+    /// use nalgebra::Isometry3;
+    ///
+    /// let sensor = Isometry3::translation(0.0, 150.0, 0.0);
+    /// let cal = SensorToSegment::from_neutral(&sensor, &Isometry3::identity())?;
+    /// assert_eq!(*cal.segment_in_sensor(), Isometry3::translation(0.0, -150.0, 0.0));
+    /// # Ok::<(), dualeuler::anatomy::AnatomyError>(())
+    /// ```
     #[must_use]
     pub fn segment_in_sensor(&self) -> &Isometry3<f64> {
         &self.segment_in_sensor
     }
 
     /// The anatomical frame's pose (transmitter coordinates) for a sensor pose (Eq. B.3):
-    /// `A_i = S_i S_N⁻¹ N`.
+    /// `A_i = S_i S_N⁻¹ N`. See [`from_neutral`](Self::from_neutral) for an example.
     #[must_use]
     pub fn segment_pose(&self, sensor_pose: &Isometry3<f64>) -> Isometry3<f64> {
         sensor_pose * self.segment_in_sensor
@@ -441,6 +453,19 @@ impl FootMarkers {
     }
 
     /// The foot markers in foot-frame coordinates (Eq. B.2), constant.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use dualeuler::anatomy::FootMarkers;
+    /// use nalgebra::{Isometry3, Point3};
+    ///
+    /// let n = Isometry3::translation(200.0, 0.0, 0.0); // shank = foot frame at neutral
+    /// let s = Isometry3::identity();
+    /// let chain = FootMarkers::from_neutral(&n, &s, &s, &[Point3::new(260.0, -60.0, 0.0)])?;
+    /// assert_eq!(chain.markers_in_foot(), &[Point3::new(60.0, -60.0, 0.0)]);
+    /// # Ok::<(), dualeuler::anatomy::AnatomyError>(())
+    /// ```
     #[must_use]
     pub fn markers_in_foot(&self) -> &[Point3<f64>] {
         &self.markers_in_foot
@@ -487,7 +512,18 @@ impl FootMarkers {
     ///
     /// # Examples
     ///
-    /// See [`FootMarkers::from_neutral`].
+    /// ```
+    /// use dualeuler::anatomy::FootMarkers;
+    /// use nalgebra::{Isometry3, Point3, Vector3};
+    ///
+    /// let n = Isometry3::identity();
+    /// let chain = FootMarkers::from_neutral(&n, &n, &n, &[Point3::new(0.0, 100.0, 0.0)])?;
+    /// // the foot sensor turns 90° about z while the shank stays: the marker follows
+    /// let foot = Isometry3::rotation(Vector3::z() * std::f64::consts::FRAC_PI_2);
+    /// let m = chain.markers_in_shank(&n, &foot)?;
+    /// assert!((m[0] - Point3::new(-100.0, 0.0, 0.0)).norm() < 1e-12);
+    /// # Ok::<(), dualeuler::anatomy::AnatomyError>(())
+    /// ```
     pub fn markers_in_shank(
         &self,
         shank_sensor: &Isometry3<f64>,

@@ -65,6 +65,15 @@ use nalgebra::{Isometry3, Matrix3, Point3, SymmetricEigen, Vector3};
 pub const MIN_PIVOT_POSES: usize = 3;
 
 /// Options of [`pivot_calibration`].
+///
+/// # Examples
+///
+/// ```
+/// use dualeuler::pivot::PivotOptions;
+///
+/// let strict = PivotOptions { min_excitation: 0.2 };
+/// assert!(strict.min_excitation > PivotOptions::default().min_excitation);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PivotOptions {
     /// Smallest accepted excitation (see the [module docs](self#conditioning)), dimensionless.

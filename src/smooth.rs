@@ -254,18 +254,34 @@ pub struct NaturalCubicSpline {
 
 impl NaturalCubicSpline {
     /// The knots (the abscissae of the present samples).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use dualeuler::smooth::{smoothing_spline, SplineOptions};
+    ///
+    /// let x = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+    /// let y = [0.0, 1.0, f64::NAN, 2.5, 2.0, 3.0];
+    /// let fit = smoothing_spline(&x, &y, &SplineOptions::default())?;
+    /// assert_eq!(fit.spline.knots(), &[0.0, 1.0, 3.0, 4.0, 5.0]); // the gap is no knot
+    /// assert_eq!(fit.spline.values().len(), 5);
+    /// let g2 = fit.spline.second_derivatives();
+    /// assert_eq!((g2[0], g2[4]), (0.0, 0.0)); // natural ends
+    /// # Ok::<(), dualeuler::smooth::SmoothError>(())
+    /// ```
     #[must_use]
     pub fn knots(&self) -> &[f64] {
         &self.knots
     }
 
-    /// The spline's values at the knots.
+    /// The spline's values at the knots (see [`knots`](Self::knots) for an example).
     #[must_use]
     pub fn values(&self) -> &[f64] {
         &self.values
     }
 
-    /// The second derivatives at the knots; the first and last are zero (natural spline).
+    /// The second derivatives at the knots; the first and last are zero (natural spline; see
+    /// [`knots`](Self::knots) for an example).
     #[must_use]
     pub fn second_derivatives(&self) -> &[f64] {
         &self.second_derivatives
@@ -1066,12 +1082,26 @@ impl Butterworth {
     }
 
     /// Filter order.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use dualeuler::smooth::{Butterworth, Cutoff};
+    ///
+    /// let f = Butterworth::low_pass(5, Cutoff::SinglePass(10.0), 103.0)?;
+    /// assert_eq!((f.order(), f.sample_rate_hz()), (5, 103.0));
+    /// // one first-order and two second-order sections, unit gain at DC
+    /// assert_eq!(f.sections().len(), 3);
+    /// assert_eq!(f.sections()[0].b[2], 0.0);
+    /// assert_eq!(f.padding_len(), 18);
+    /// # Ok::<(), dualeuler::smooth::FilterError>(())
+    /// ```
     #[must_use]
     pub fn order(&self) -> usize {
         self.order
     }
 
-    /// Sampling rate, Hz.
+    /// Sampling rate, Hz (see [`order`](Self::order) for an example).
     #[must_use]
     pub fn sample_rate_hz(&self) -> f64 {
         self.sample_rate_hz
@@ -1079,19 +1109,31 @@ impl Butterworth {
 
     /// The single-pass −3 dB frequency the filter was designed for, Hz (equal to the given
     /// cut-off for [`Cutoff::SinglePass`], above it for [`Cutoff::ZeroLag`]).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use dualeuler::smooth::{Butterworth, Cutoff};
+    ///
+    /// // Winter's corrected design for a 2nd-order filter run twice: 6 Hz → about 7.4 Hz at 100 Hz
+    /// let f = Butterworth::low_pass(2, Cutoff::ZeroLag(6.0), 100.0)?;
+    /// assert!((f.design_cutoff_hz() - 7.431).abs() < 1e-3);
+    /// # Ok::<(), dualeuler::smooth::FilterError>(())
+    /// ```
     #[must_use]
     pub fn design_cutoff_hz(&self) -> f64 {
         self.design_cutoff_hz
     }
 
-    /// The second-order sections (first-order section first for odd orders).
+    /// The second-order sections (first-order section first for odd orders; see
+    /// [`order`](Self::order) for an example).
     #[must_use]
     pub fn sections(&self) -> &[Biquad] {
         &self.sections
     }
 
     /// Samples of odd extension at each end in [`filtfilt`](Self::filtfilt): `3 (order + 1)`,
-    /// scipy's default.
+    /// scipy's default (see [`order`](Self::order) for an example).
     #[must_use]
     pub fn padding_len(&self) -> usize {
         3 * (self.order + 1)
