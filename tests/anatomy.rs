@@ -437,3 +437,48 @@ mod properties {
         }
     }
 }
+
+/// Through the core's "ZYX" dual Euler extraction (the paper's z, y′, x″): a combined motion
+/// of the right foot and its mirror image on the left foot give equal rotations and opposite
+/// translations, and single-axis clinical motions come out with the documented signs.
+#[test]
+fn dual_euler_angles_of_mirrored_motions() {
+    use dualeuler::core::{DualMatrix3, ExtractOptions, Sequence, extract};
+    let zyx: Sequence = "ZYX".parse().unwrap();
+    let angles_of = |rel: &Isometry3<f64>| {
+        let m = DualMatrix3::from_rotation_translation(
+            &rel.rotation.to_rotation_matrix().into_inner(),
+            &rel.translation.vector,
+        );
+        let e = extract(zyx, &m, &ExtractOptions::default());
+        (e.angles.angles(), e.angles.displacements())
+    };
+    let mirror_motion = |w: UnitQuaternion<f64>, t: Vector3<f64>| {
+        // M R M for the reflection M = diag(1, 1, −1): axis (x, y, z) → (−x, −y, z), same angle
+        let (axis, angle) = w.axis_angle().unwrap();
+        let a = Vector3::new(-axis.x, -axis.y, axis.z);
+        (
+            UnitQuaternion::from_axis_angle(&Unit::new_normalize(a), angle),
+            Vector3::new(t.x, t.y, -t.z),
+        )
+    };
+    let right_frame = shank_frame(&right_realistic(), Side::Right).unwrap();
+    let left_frame = shank_frame(&mirrored(&right_realistic()), Side::Left).unwrap();
+    // plantarflexion with eversion, internal rotation and some slide, in lab axes
+    let w = UnitQuaternion::from_euler_angles(-0.12, 0.2, -0.45);
+    let t = Vector3::new(2.0, -1.5, 0.8);
+    let (wl, tl) = mirror_motion(w, t);
+    let (ar, dr) = angles_of(&relative_motion(&right_frame, w, t));
+    let (al, dl) = angles_of(&relative_motion(&left_frame, wl, tl));
+    for k in 0..3 {
+        assert_relative_eq!(al[k], ar[k], epsilon = 1e-12);
+        assert_relative_eq!(dl[k], -dr[k], epsilon = 1e-9);
+    }
+    // dorsiflexion 15° of the right foot: γ = +15°, β = α = 0
+    let dorsi = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 15f64.to_radians());
+    let sym = shank_frame(&right_symmetric(), Side::Right).unwrap();
+    let (a, _) = angles_of(&relative_motion(&sym, dorsi, Vector3::zeros()));
+    assert_relative_eq!(a[0], 15f64.to_radians(), epsilon = 1e-12);
+    assert_relative_eq!(a[1], 0.0, epsilon = 1e-12);
+    assert_relative_eq!(a[2], 0.0, epsilon = 1e-12);
+}
