@@ -147,3 +147,36 @@ fn display_is_a_plus_b_epsilon() {
     let sum: Dual64 = [Dual64::ONE, Dual64::EPSILON].into_iter().sum();
     assert_eq!(sum, Dual64::new(1.0, 1.0));
 }
+
+#[test]
+fn every_function_matches_mpmath_golden_values() {
+    let text = include_str!("data/dual_golden.csv");
+    let mut rows = 0;
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let v: Vec<f64> = f[1..].iter().map(|x| x.parse().unwrap()).collect();
+        let (x, other) = (Dual64::new(v[0], v[1]), Dual64::new(v[2], v[3]));
+        let got = match f[0] {
+            "sin" => x.sin(),
+            "cos" => x.cos(),
+            "tan" => x.tan(),
+            "asin" => x.asin(),
+            "acos" => x.acos(),
+            "atan" => x.atan(),
+            "sqrt" => x.sqrt(),
+            "exp" => x.exp(),
+            "ln" => x.ln(),
+            "recip" => x.recip(),
+            "powi3" => x.powi(3),
+            "powi-2" => x.powi(-2),
+            "abs" => x.abs(),
+            "atan2" => x.atan2(other),
+            "hypot" => x.hypot(other),
+            name => panic!("unknown function {name} in the golden file"),
+        };
+        assert_relative_eq!(got.real, v[4], max_relative = 1e-14, epsilon = 1e-15);
+        assert_relative_eq!(got.dual, v[5], max_relative = 1e-13, epsilon = 1e-14);
+        rows += 1;
+    }
+    assert_eq!(rows, 60);
+}
