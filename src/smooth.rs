@@ -621,7 +621,7 @@ impl<'a> Reinsch<'a> {
         const GRID_STEP: f64 = 0.1;
         const TOL: f64 = 1e-9;
         let (lo, hi) = self.search_range();
-        let steps = ((hi - lo) / GRID_STEP).ceil() as usize;
+        let steps = (((hi - lo) / GRID_STEP).ceil() as usize).max(1);
         let grid: Vec<f64> = (0..=steps)
             .map(|k| lo + (hi - lo) * k as f64 / steps as f64)
             .collect();
