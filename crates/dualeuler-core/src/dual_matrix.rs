@@ -88,17 +88,26 @@ pub fn skew<T: RealField + Copy>(v: &Vector3<T>) -> Matrix3<T> {
 #[inline]
 #[must_use]
 pub fn vee<T: RealField + Copy>(a: &Matrix3<T>) -> Vector3<T> {
+    // halve before subtracting, so entries near the largest float cannot overflow
     let half = nalgebra::convert::<f64, T>(0.5);
+    let h = |x: T| x * half;
     Vector3::new(
-        (a[(2, 1)] - a[(1, 2)]) * half,
-        (a[(0, 2)] - a[(2, 0)]) * half,
-        (a[(1, 0)] - a[(0, 1)]) * half,
+        h(a[(2, 1)]) - h(a[(1, 2)]),
+        h(a[(0, 2)]) - h(a[(2, 0)]),
+        h(a[(1, 0)]) - h(a[(0, 1)]),
     )
 }
 
 /// The proper rotation nearest to `m` in the Frobenius norm (SVD with a reflection guard).
 #[must_use]
 pub fn nearest_rotation<T: RealField + Copy>(m: &Matrix3<T>) -> Matrix3<T> {
+    // the polar factor is scale-invariant: scale first, so huge entries cannot overflow the SVD
+    let scale = m.amax();
+    let m = if scale > T::zero() && scale.is_finite() {
+        m / scale
+    } else {
+        *m
+    };
     let svd = m.svd(true, true);
     let (u, v_t) = (
         svd.u.unwrap_or_else(Matrix3::identity),

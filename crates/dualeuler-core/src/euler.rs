@@ -155,10 +155,13 @@ pub struct ExtractOptions<T> {
     pub lock_threshold: T,
 }
 
+/// The default [`ExtractOptions::lock_threshold`].
+pub const DEFAULT_LOCK_THRESHOLD: f64 = 1e-7;
+
 impl<T: RealField + Copy> Default for ExtractOptions<T> {
     fn default() -> Self {
         Self {
-            lock_threshold: nalgebra::convert(1e-7),
+            lock_threshold: nalgebra::convert(DEFAULT_LOCK_THRESHOLD),
         }
     }
 }
@@ -175,7 +178,9 @@ pub struct DualEulerExtraction<T: RealField + Copy> {
     /// Whether `conditioning` fell below [`ExtractOptions::lock_threshold`]. Then the third angle
     /// and translation (in the sequence's order, as scipy) are zero, the first angle carries the
     /// combined rotation, the other two translations are the least-squares solution, and
-    /// [`Self::unrepresented`] holds the rest.
+    /// [`Self::unrepresented`] holds the rest. The rotation is then reproduced exactly at the
+    /// lock and to about twice the threshold (radians) just above it, since the third angle is
+    /// forced to zero.
     pub locked: bool,
     /// The part of the translation that the three screws cannot produce: zero unless locked,
     /// then the component of `t` along `axis₁ × axis₂`.
@@ -627,6 +632,39 @@ pub fn extract_batch<T: RealField + Copy>(
             output: out.len(),
         });
     }
+    extract_each(
+        sequence,
+        rotations,
+        translations,
+        options,
+        tolerance,
+        continuous,
+        |index, e| out[index] = e,
+    )
+}
+
+/// [`extract_batch`] handing each frame's result to `sink(index, extraction)` instead of a
+/// slice, so callers can write straight into their own layout (e.g. numpy arrays).
+///
+/// # Errors
+/// [`BatchError`] on mismatched lengths or a frame that is not a rigid motion; `sink` has then
+/// seen the frames before it.
+pub fn extract_each<T: RealField + Copy>(
+    sequence: Sequence,
+    rotations: &[Matrix3<T>],
+    translations: &[Vector3<T>],
+    options: &ExtractOptions<T>,
+    tolerance: T,
+    continuous: bool,
+    mut sink: impl FnMut(usize, DualEulerExtraction<T>),
+) -> Result<(), BatchError> {
+    if rotations.len() != translations.len() {
+        return Err(BatchError::LengthMismatch {
+            rotations: rotations.len(),
+            translations: translations.len(),
+            output: rotations.len(),
+        });
+    }
     with_constant_sequence!(sequence, |SEQUENCE| batch_loop(
         SEQUENCE,
         rotations,
@@ -634,7 +672,7 @@ pub fn extract_batch<T: RealField + Copy>(
         options,
         tolerance,
         continuous,
-        out
+        &mut sink
     ))
 }
 
@@ -647,10 +685,10 @@ fn batch_loop<T: RealField + Copy>(
     options: &ExtractOptions<T>,
     tolerance: T,
     continuous: bool,
-    out: &mut [DualEulerExtraction<T>],
+    sink: &mut impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
     let mut previous: Option<[T; 3]> = None;
-    for (index, ((r, t), slot)) in rotations.iter().zip(translations).zip(out).enumerate() {
+    for (index, (r, t)) in rotations.iter().zip(translations).enumerate() {
         let frame = |error| BatchError::Frame { index, error };
         if t.iter().any(|x| !x.is_finite()) {
             return Err(frame(RotationError::NotFinite));
@@ -663,7 +701,7 @@ fn batch_loop<T: RealField + Copy>(
             }
             previous = Some(e.angles.angles());
         }
-        *slot = e;
+        sink(index, e);
     }
     Ok(())
 }

@@ -99,6 +99,20 @@ impl<T: RealField + Copy> ScrewMotion<T> {
         }
     }
 
+    /// [`ScrewMotion::from_rigid_motion`] for measured input: the rotation is checked and
+    /// re-orthonormalised as by [`validate_rotation`](crate::validate_rotation).
+    ///
+    /// # Errors
+    /// [`RotationError`](crate::RotationError) when the input is not a rigid motion.
+    pub fn try_from_rigid_motion(
+        rotation: &Matrix3<T>,
+        translation: &Vector3<T>,
+        tolerance: T,
+    ) -> Result<Self, crate::RotationError> {
+        let m = DualMatrix3::try_from_rigid_motion(rotation, translation, tolerance)?;
+        Ok(Self::from_rigid_motion(&m.real, translation))
+    }
+
     /// The screw of a dual transformation matrix (see [`ScrewMotion::from_rigid_motion`]).
     #[must_use]
     pub fn from_dual_matrix(m: &DualMatrix3<T>) -> Self {

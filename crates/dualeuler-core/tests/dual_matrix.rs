@@ -150,3 +150,12 @@ fn dual_vector_products_give_the_common_normal() {
             .is_none()
     );
 }
+
+#[test]
+fn huge_entries_do_not_overflow() {
+    let r = *nalgebra::Rotation3::from_euler_angles(0.1, 0.2, 0.3).matrix();
+    let huge = r * 1e307;
+    assert!((nearest_rotation(&huge) - r).norm() < 1e-12);
+    let s = skew(&Vector3::new(1e308, -1e308, 1e308));
+    assert_eq!(vee(&s), Vector3::new(1e308, -1e308, 1e308));
+}

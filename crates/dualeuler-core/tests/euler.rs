@@ -308,6 +308,23 @@ fn continuity_unwraps_across_pi_and_keeps_the_motion() {
         assert_relative_eq!(e.angles.angles()[0], 2.5 + 0.01 * k as f64, epsilon = 1e-12);
     }
     assert!(out.last().unwrap().angles.angles()[0] > std::f64::consts::PI);
+    // the sink form sees the same results in order
+    let mut seen = Vec::new();
+    dualeuler_core::extract_each(
+        seq,
+        &rotations,
+        &translations,
+        &ExtractOptions::default(),
+        1e-9,
+        true,
+        |i, e| seen.push((i, e)),
+    )
+    .unwrap();
+    assert!(
+        seen.iter()
+            .enumerate()
+            .all(|(k, (i, e))| k == *i && *e == out[k])
+    );
     let mut plain = out.clone();
     extract_batch(
         seq,

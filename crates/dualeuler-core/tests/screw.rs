@@ -73,3 +73,14 @@ fn pure_translation_and_no_motion() {
     assert_eq!(none, ScrewMotion::identity());
     assert!(none.to_dual_matrix().is_proper_dual_rotation(0.0));
 }
+
+#[test]
+fn measured_input_is_checked() {
+    let t = Vector3::new(1.0, 2.0, 3.0);
+    assert!(ScrewMotion::try_from_rigid_motion(&(Matrix3::identity() * 2.0), &t, 1e-4).is_err());
+    assert!(
+        ScrewMotion::try_from_rigid_motion(&Matrix3::identity(), &(t * f64::NAN), 1e-4).is_err()
+    );
+    let s = ScrewMotion::try_from_rigid_motion(&Matrix3::identity(), &t, 1e-4).unwrap();
+    assert_eq!(s.kind(), ScrewKind::PureTranslation);
+}
