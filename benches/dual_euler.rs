@@ -37,10 +37,22 @@ struct Frames {
 fn frames(seq: Sequence) -> Frames {
     let mut rng = SplitMix(1647);
     let angles: Vec<[f64; 3]> = (0..FRAMES)
-        .map(|_| [rng.uniform(-3.1, 3.1), rng.uniform(-1.5, 1.5), rng.uniform(-3.1, 3.1)])
+        .map(|_| {
+            [
+                rng.uniform(-3.1, 3.1),
+                rng.uniform(-1.5, 1.5),
+                rng.uniform(-3.1, 3.1),
+            ]
+        })
         .collect();
     let displacements: Vec<[f64; 3]> = (0..FRAMES)
-        .map(|_| [rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)])
+        .map(|_| {
+            [
+                rng.uniform(-20.0, 20.0),
+                rng.uniform(-20.0, 20.0),
+                rng.uniform(-20.0, 20.0),
+            ]
+        })
         .collect();
     let motions: Vec<DualMatrix3<f64>> = angles
         .iter()
@@ -81,8 +93,16 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("extract_dual_batch_continuous", |b| {
         b.iter(|| {
-            extract_batch(seq, &f.rotations, &f.translations, &options, 1e-4, true, &mut out)
-                .unwrap();
+            extract_batch(
+                seq,
+                &f.rotations,
+                &f.translations,
+                &options,
+                1e-4,
+                true,
+                &mut out,
+            )
+            .unwrap();
             black_box(&out);
         });
     });
@@ -98,7 +118,12 @@ fn bench(c: &mut Criterion) {
     let mut composed = vec![DualMatrix3::identity(); FRAMES];
     group.bench_function("compose_dual", |b| {
         b.iter(|| {
-            for ((a, d), slot) in f.angles.iter().zip(&f.displacements).zip(composed.iter_mut()) {
+            for ((a, d), slot) in f
+                .angles
+                .iter()
+                .zip(&f.displacements)
+                .zip(composed.iter_mut())
+            {
                 *slot = compose(seq, *black_box(a), *black_box(d));
             }
             black_box(&composed);

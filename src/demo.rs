@@ -30,7 +30,8 @@ pub fn sample_motion_table() -> String {
     for seq in sequences {
         let e = extract(seq, &motion, &options);
         let back = e.angles.to_dual_matrix();
-        let error = (back.real - motion.real).norm() + (back.translation() - motion.translation()).norm();
+        let error =
+            (back.real - motion.real).norm() + (back.translation() - motion.translation()).norm();
         let [a, b, c] = e.angles.angles().map(f64::to_degrees);
         let [d1, d2, d3] = e.angles.displacements();
         let _ = writeln!(

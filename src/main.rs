@@ -1,21 +1,23 @@
-//! The `dualeuler` command.
+//! The `dualeuler` command: parses the arguments, runs the command ([`dualeuler::cli::run`]) and
+//! turns an error into a message and an exit code.
 
+use std::error::Error as _;
 use std::process::ExitCode;
 
+use clap::Parser;
+use dualeuler::cli::{Cli, run};
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
-        None | Some("demo") => {
-            print!("{}", dualeuler::demo::sample_motion_table());
-            ExitCode::SUCCESS
-        }
-        Some("-h" | "--help") => {
-            println!("{}", dualeuler::USAGE);
-            ExitCode::SUCCESS
-        }
-        Some(other) => {
-            eprintln!("dualeuler: unknown command {other:?}\n\n{}", dualeuler::USAGE);
-            ExitCode::from(2)
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("dualeuler: {e}");
+            let mut cause = e.source();
+            while let Some(c) = cause {
+                eprintln!("  caused by: {c}");
+                cause = c.source();
+            }
+            ExitCode::from(e.exit_code())
         }
     }
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent Flock of Birds record decoder for capture files (.bin + .meta).
 
-Written from the manual's rules as collected in /work/shared/fob-protocol.md, without
+Written from the manual's rules as collected in the project's protocol notes (shared/fob-protocol.md), without
 looking at the Rust decoder's code, so the replay test compares two implementations:
 
 * words: LS byte first; w = MS << 9 | (LS & 0x7F) << 2 as int16; bit 7 of the LS byte of the
