@@ -27,3 +27,4 @@ pub use dualeuler_core as core;
 pub mod anatomy;
 pub mod pivot;
 pub mod smooth;
+pub mod sqp;

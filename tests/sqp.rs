@@ -1,0 +1,283 @@
+//! The paper's SQP estimator (conventions §7 `paper`) against scipy's SLSQP on the same J and
+//! constraints, from the closed form and from a cold start, and its statuses and errors.
+
+use dualeuler::sqp::{SqpError, SqpOptions, SqpStatus, fit_paper, fit_paper_from, paper_objective};
+use dualeuler_core::{DualMatrix3, FitError, FitOptions, fit_frame};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+use proptest::prelude::*;
+
+/// Recovery of a known motion from noise-free markers, and agreement of the two fitters there.
+const EPS_RECOVER: f64 = 1e-9;
+/// Relative slack on "J no larger than scipy's best" (scipy's J is rounded to its tolerance).
+const EPS_J: f64 = 1e-10;
+
+const DATA: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/crates/dualeuler-core/tests/data/fit/"
+);
+
+fn rows(name: &str) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(format!("{DATA}{name}"))
+        .expect("golden file")
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.trim().parse().expect("number"))
+                .collect()
+        })
+        .collect()
+}
+
+struct Frame {
+    reference: Vec<Vector3<f64>>,
+    current: Vec<Vector3<f64>>,
+    /// scipy's best J over six starts.
+    j_best: f64,
+    /// 1 if scipy from the identity reached `j_best`.
+    scipy_cold: bool,
+}
+
+fn scipy_frames() -> Vec<Frame> {
+    let markers = rows("sqp_markers.csv");
+    rows("sqp_expected.csv")
+        .iter()
+        .map(|e| {
+            let mine: Vec<_> = markers.iter().filter(|m| m[0] == e[0]).collect();
+            Frame {
+                reference: mine
+                    .iter()
+                    .map(|m| Vector3::new(m[2], m[3], m[4]))
+                    .collect(),
+                current: mine
+                    .iter()
+                    .map(|m| Vector3::new(m[5], m[6], m[7]))
+                    .collect(),
+                j_best: e[3],
+                scipy_cold: e[7] == 1.0,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn reaches_scipy_best_from_the_closed_form_on_every_frame() {
+    let frames = scipy_frames();
+    assert_eq!(frames.len(), 48);
+    for (k, f) in frames.iter().enumerate() {
+        let fit = fit_paper(&f.reference, &f.current, &SqpOptions::default()).unwrap();
+        assert_eq!(fit.status, SqpStatus::Converged, "frame {k}: {fit:?}");
+        assert!(
+            fit.objective <= f.j_best * (1.0 + EPS_J),
+            "frame {k}: {} > {}",
+            fit.objective,
+            f.j_best
+        );
+        assert!(fit.constraint_violation <= 1e-12 && fit.kkt_residual <= 1e-10);
+        assert!(fit.dual_matrix.is_proper_dual_rotation(1e-12));
+    }
+}
+
+/// From a cold start (the identity) J has spurious local minima about half a turn away from the
+/// global one. Ours converges on every frame and reaches the global minimum (the warm answer,
+/// itself no worse than scipy's best) on every frame; scipy's SLSQP from the same start does on
+/// about two thirds (recorded in the golden file).
+#[test]
+fn cold_start_converges_on_every_frame_and_beats_scipy() {
+    let frames = scipy_frames();
+    let (mut ours, mut scipy) = (0, 0);
+    for (k, f) in frames.iter().enumerate() {
+        let warm = fit_paper(&f.reference, &f.current, &SqpOptions::default()).unwrap();
+        let cold = fit_paper_from(
+            &f.reference,
+            &f.current,
+            &DualMatrix3::identity(),
+            &SqpOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(cold.status, SqpStatus::Converged, "frame {k}");
+        assert!(
+            cold.objective >= warm.objective * (1.0 - EPS_J),
+            "frame {k}"
+        );
+        ours += usize::from(cold.objective <= warm.objective * (1.0 + EPS_J));
+        scipy += usize::from(f.scipy_cold);
+    }
+    eprintln!("cold start reached the global minimum: ours {ours}/48, scipy SLSQP {scipy}/48");
+    assert_eq!(ours, frames.len());
+    assert!(scipy < frames.len());
+}
+
+/// Deterministic pseudo-random numbers (splitmix64) for the larger cold-start set.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.next().max(1e-300), self.next());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+    fn vector(&mut self, s: f64) -> Vector3<f64> {
+        Vector3::new(self.normal(), self.normal(), self.normal()) * s
+    }
+    fn rotation(&mut self) -> Rotation3<f64> {
+        let q =
+            nalgebra::Quaternion::new(self.normal(), self.normal(), self.normal(), self.normal());
+        nalgebra::UnitQuaternion::from_quaternion(q).to_rotation_matrix()
+    }
+}
+
+#[test]
+fn cold_start_converges_on_many_random_frames() {
+    let mut rng = Rng(2002);
+    let (mut reached, mut total) = (0, 0);
+    // 150 frames in release builds, fewer in (slow) debug builds
+    let frames = if cfg!(debug_assertions) { 48 } else { 150 };
+    for k in 0..frames {
+        let markers = 3 + k % 6;
+        let offset = if k % 2 == 0 {
+            Vector3::zeros()
+        } else {
+            Vector3::new(1000.0, 200.0, -300.0)
+        };
+        let reference: Vec<_> = (0..markers).map(|_| rng.vector(30.0) + offset).collect();
+        let r = rng.rotation();
+        let t = rng.vector(100.0);
+        let noise = [0.0, 0.5, 2.0][k % 3];
+        let current: Vec<_> = reference
+            .iter()
+            .map(|p| r * p + t + rng.vector(noise))
+            .collect();
+        let warm = match fit_paper(&reference, &current, &SqpOptions::default()) {
+            Ok(w) => w,
+            Err(SqpError::Fit(FitError::Collinear { .. })) => continue,
+            Err(e) => panic!("{e}"),
+        };
+        let cold = fit_paper_from(
+            &reference,
+            &current,
+            &DualMatrix3::identity(),
+            &SqpOptions::default(),
+        )
+        .unwrap();
+        assert!(
+            warm.status.is_converged() && cold.status.is_converged(),
+            "frame {k}"
+        );
+        assert!(
+            cold.objective >= warm.objective * (1.0 - EPS_J) - 1e-18,
+            "frame {k}: {cold:?} {warm:?}"
+        );
+        // noise-free frames: J is ~0, compare the motions instead
+        let ok = cold.objective <= warm.objective * (1.0 + EPS_J)
+            || (cold.rotation() - warm.rotation()).amax() <= 1e-7;
+        if !ok {
+            eprintln!(
+                "miss {k}: markers {markers} noise {noise} far {} cold {} warm {}",
+                k % 2,
+                cold.objective,
+                warm.objective
+            );
+        }
+        reached += usize::from(ok);
+        total += 1;
+    }
+    eprintln!("cold start reached the global minimum on {reached}/{total} random frames");
+    assert_eq!(reached, total);
+}
+
+#[test]
+fn iteration_limit_is_a_status() {
+    let f = &scipy_frames()[0];
+    let options = SqpOptions {
+        max_iterations: 1,
+        ..SqpOptions::default()
+    };
+    let fit = fit_paper_from(&f.reference, &f.current, &DualMatrix3::identity(), &options).unwrap();
+    assert_eq!(fit.status, SqpStatus::IterationLimit);
+    assert_eq!(fit.iterations, 1);
+    // the returned point is still exactly a proper dual rotation
+    assert!(fit.constraint_violation <= 1e-14);
+}
+
+#[test]
+fn invalid_input_is_an_error() {
+    let f = &scipy_frames()[0];
+    let o = SqpOptions::default();
+    assert_eq!(
+        fit_paper(&f.reference[..2], &f.current[..2], &o),
+        Err(SqpError::Fit(FitError::TooFewMarkers { needed: 3, got: 2 }))
+    );
+    let bad = DualMatrix3::from_real_and_dual(Matrix3::repeat(f64::NAN), Matrix3::zeros());
+    assert_eq!(
+        fit_paper_from(&f.reference, &f.current, &bad, &o),
+        Err(SqpError::StartNotFinite)
+    );
+    let e = SqpError::from(FitError::ZeroWeights);
+    assert!(std::error::Error::source(&e).is_some());
+    let mut missing = f.current.clone();
+    missing[0] = Vector3::repeat(f64::NAN);
+    // three markers left: fitted from those
+    assert!(
+        fit_paper(&f.reference, &missing, &o)
+            .unwrap()
+            .status
+            .is_converged()
+    );
+}
+
+#[test]
+fn objective_matches_scipy_at_its_best_point() {
+    // J at the closed form is never below the constrained minimum
+    for f in scipy_frames() {
+        let cf = fit_frame(&f.reference, &f.current, None, None, &FitOptions::default()).unwrap();
+        let j = paper_objective(
+            &f.reference,
+            &f.current,
+            &cf.dual_matrix(),
+            &FitOptions::default(),
+        )
+        .unwrap();
+        assert!(j >= f.j_best * (1.0 - EPS_J));
+    }
+}
+
+fn unit_vector() -> impl Strategy<Value = Unit<Vector3<f64>>> {
+    (-1.0..1.0f64, 0.0..std::f64::consts::TAU).prop_map(|(z, phi)| {
+        let s = (1.0 - z * z).sqrt();
+        Unit::new_normalize(Vector3::new(s * phi.cos(), s * phi.sin(), z))
+    })
+}
+
+fn vector(scale: f64) -> impl Strategy<Value = Vector3<f64>> {
+    (-scale..scale, -scale..scale, -scale..scale).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    #[test]
+    fn noise_free_both_fitters_recover_the_motion_and_agree(
+        axis in unit_vector(), angle in 0.0..=std::f64::consts::PI, t in vector(500.0),
+        centre in vector(1000.0), points in prop::collection::vec(vector(40.0), 3..8),
+    ) {
+        let r = Rotation3::from_axis_angle(&axis, angle);
+        let reference: Vec<_> = points.iter().map(|p| p + centre).collect();
+        let current: Vec<_> = reference.iter().map(|p| r * p + t).collect();
+        let Ok(cf) = fit_frame(&reference, &current, None, None, &FitOptions::default()) else {
+            return Ok(()); // too thin a random cloud: covered by the core's tests
+        };
+        let paper = fit_paper(&reference, &current, &SqpOptions::default()).unwrap();
+        prop_assert!(paper.status.is_converged());
+        let scale = centre.norm().max(1.0);
+        prop_assert!((paper.rotation() - r.matrix()).amax() <= EPS_RECOVER);
+        prop_assert!((paper.translation() - t).amax() <= EPS_RECOVER * scale);
+        prop_assert!((paper.rotation() - cf.rotation.matrix()).amax() <= EPS_RECOVER);
+        prop_assert!((paper.translation() - cf.translation).amax() <= EPS_RECOVER * scale);
+    }
+}
