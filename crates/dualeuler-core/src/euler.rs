@@ -625,13 +625,7 @@ pub fn extract_batch<T: RealField + Copy>(
     continuous: bool,
     out: &mut [DualEulerExtraction<T>],
 ) -> Result<(), BatchError> {
-    if rotations.len() != translations.len() || rotations.len() != out.len() {
-        return Err(BatchError::LengthMismatch {
-            rotations: rotations.len(),
-            translations: translations.len(),
-            output: out.len(),
-        });
-    }
+    check_lengths(rotations.len(), translations.len(), out.len())?;
     extract_each(
         sequence,
         rotations,
@@ -658,13 +652,7 @@ pub fn extract_each<T: RealField + Copy>(
     continuous: bool,
     mut sink: impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
-    if rotations.len() != translations.len() {
-        return Err(BatchError::LengthMismatch {
-            rotations: rotations.len(),
-            translations: translations.len(),
-            output: rotations.len(),
-        });
-    }
+    check_lengths(rotations.len(), translations.len(), rotations.len())?;
     with_constant_sequence!(sequence, |SEQUENCE| batch_loop(
         SEQUENCE,
         rotations,
@@ -674,6 +662,19 @@ pub fn extract_each<T: RealField + Copy>(
         continuous,
         &mut sink
     ))
+}
+
+/// One length for rotations, translations and outputs.
+fn check_lengths(rotations: usize, translations: usize, output: usize) -> Result<(), BatchError> {
+    if rotations == translations && rotations == output {
+        Ok(())
+    } else {
+        Err(BatchError::LengthMismatch {
+            rotations,
+            translations,
+            output,
+        })
+    }
 }
 
 /// The loop of [`extract_batch`], inlined into each constant-sequence arm.
