@@ -132,9 +132,6 @@ pub fn validate_rotation<T: RealField + Copy>(
     r: &Matrix3<T>,
     tolerance: T,
 ) -> Result<Matrix3<T>, RotationError> {
-    if r.iter().any(|x| !x.is_finite()) {
-        return Err(RotationError::NotFinite);
-    }
     // ‖RᵀR − I‖²_F from the six distinct column products (RᵀR is symmetric)
     let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
     let one = T::one();
@@ -143,7 +140,12 @@ pub fn validate_rotation<T: RealField + Copy>(
     let off = [c0.dot(&c1), c0.dot(&c2), c1.dot(&c2)];
     let error2 = diagonal.iter().fold(T::zero(), |s, &d| s + d * d)
         + off.iter().fold(T::zero(), |s, &d| s + d * d) * two;
-    if error2 > tolerance * tolerance {
+    // a NaN or infinite entry makes error2 NaN or infinite, so one test guards both
+    let within = error2 <= tolerance * tolerance;
+    if !within {
+        if r.iter().any(|x| !x.is_finite()) {
+            return Err(RotationError::NotFinite);
+        }
         return Err(RotationError::NotOrthogonal {
             error: to_f64(error2.sqrt()),
             tolerance: to_f64(tolerance),

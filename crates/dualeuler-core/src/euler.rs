@@ -691,7 +691,9 @@ fn batch_loop<T: RealField + Copy>(
     let mut previous: Option<[T; 3]> = None;
     for (index, (r, t)) in rotations.iter().zip(translations).enumerate() {
         let frame = |error| BatchError::Frame { index, error };
-        if t.iter().any(|x| !x.is_finite()) {
+        // one test for three: a NaN or infinity makes the sum non-finite (and so, rarely, does
+        // overflow of finite parts, which the exact test then clears)
+        if !(t.x + t.y + t.z).is_finite() && t.iter().any(|x| !x.is_finite()) {
             return Err(frame(RotationError::NotFinite));
         }
         let r = validate_rotation(r, tolerance).map_err(frame)?;
