@@ -459,23 +459,25 @@ fn in_sequence_order<S>(sequence: Sequence, [a, b, c]: [S; 3]) -> [S; 3] {
 }
 
 /// Extracts the (real) Euler angles of a rotation matrix, with the conditioning figure and the
-/// lock flag of conventions §6 (third angle 0 when locked, as scipy).
+/// lock flag of conventions §6 (third angle 0 when locked, as scipy): the real kernel alone.
 #[must_use]
 pub fn extract_angles<T: RealField + Copy>(
     sequence: Sequence,
     rotation: &Matrix3<T>,
     options: &ExtractOptions<T>,
 ) -> (EulerAngles<T>, T, bool) {
-    let m = DualMatrix3::from_rotation_translation(rotation, &Vector3::zeros());
-    let e = extract(sequence, &m, options);
-    (
-        EulerAngles {
-            sequence,
-            angles: e.angles.angles(),
-        },
-        e.conditioning,
-        e.locked,
-    )
+    let intrinsic = sequence.to_intrinsic();
+    let axes = indices(intrinsic);
+    let kappa = conditioning::<T, T>(rotation, axes);
+    let locked = kappa < options.lock_threshold;
+    let angles = if locked {
+        let zero_first = sequence.frame() == Frame::Extrinsic;
+        intrinsic_locked(rotation, &Vector3::zeros(), intrinsic, zero_first).0
+    } else {
+        intrinsic_angles(rotation, axes, kappa)
+    };
+    let angles = in_sequence_order(sequence, angles);
+    (EulerAngles { sequence, angles }, kappa, locked)
 }
 
 /// The equivalent solution of the same motion: Tait–Bryan `(α + π, π − β, γ + π)`, proper Euler
