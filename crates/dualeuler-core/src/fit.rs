@@ -855,9 +855,9 @@ fn key_matrix<T: RealField + Copy>(s: &Matrix3<T>) -> Matrix4<T> {
     )
 }
 
-/// Determinant and adjugate of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and
-/// 2–3 (`A · adj(A) = det(A) I`).
-fn det_adjugate<T: RealField + Copy>(a: &Matrix4<T>) -> (T, Matrix4<T>) {
+/// Determinant of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3.
+#[inline]
+fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
     let m = |i, j| a[(i, j)];
     let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
     let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
@@ -871,8 +871,27 @@ fn det_adjugate<T: RealField + Copy>(a: &Matrix4<T>) -> (T, Matrix4<T>) {
     let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
     let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
     let c0 = m(2, 0) * m(3, 1) - m(3, 0) * m(2, 1);
-    let det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0;
-    let adj = Matrix4::new(
+    s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
+}
+
+/// Adjugate of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3
+/// (`A · adj(A) = det(A) I`).
+#[inline]
+fn adjugate4<T: RealField + Copy>(a: &Matrix4<T>) -> Matrix4<T> {
+    let m = |i, j| a[(i, j)];
+    let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
+    let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
+    let s2 = m(0, 0) * m(1, 3) - m(1, 0) * m(0, 3);
+    let s3 = m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2);
+    let s4 = m(0, 1) * m(1, 3) - m(1, 1) * m(0, 3);
+    let s5 = m(0, 2) * m(1, 3) - m(1, 2) * m(0, 3);
+    let c5 = m(2, 2) * m(3, 3) - m(3, 2) * m(2, 3);
+    let c4 = m(2, 1) * m(3, 3) - m(3, 1) * m(2, 3);
+    let c3 = m(2, 1) * m(3, 2) - m(3, 1) * m(2, 2);
+    let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
+    let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
+    let c0 = m(2, 0) * m(3, 1) - m(3, 0) * m(2, 1);
+    Matrix4::new(
         m(1, 1) * c5 - m(1, 2) * c4 + m(1, 3) * c3,
         -m(0, 1) * c5 + m(0, 2) * c4 - m(0, 3) * c3,
         m(3, 1) * s5 - m(3, 2) * s4 + m(3, 3) * s3,
@@ -889,8 +908,7 @@ fn det_adjugate<T: RealField + Copy>(a: &Matrix4<T>) -> (T, Matrix4<T>) {
         m(0, 0) * c3 - m(0, 1) * c1 + m(0, 2) * c0,
         -m(3, 0) * s3 + m(3, 1) * s1 - m(3, 2) * s0,
         m(2, 0) * s3 - m(2, 1) * s1 + m(2, 2) * s0,
-    );
-    (det, adj)
+    )
 }
 
 /// The rotation maximising `tr(R S)` by QCP, or `None` when the largest eigenvalue of the key
@@ -904,7 +922,7 @@ fn rotation_from_covariance<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> Op
     let fro2 = s.norm_squared();
     let c2 = -lit::<T>(2.0) * fro2;
     let c1 = -lit::<T>(8.0) * s.determinant();
-    let (c0, _) = det_adjugate(&n);
+    let c0 = determinant4(&n);
     // λ_max = σ₁ + σ₂ ± σ₃ ≤ √3 ‖S‖_F as well
     let mut lambda = bound.min((lit::<T>(3.0) * fro2).sqrt());
     if lambda <= T::zero() {
@@ -927,7 +945,7 @@ fn rotation_from_covariance<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> Op
         }
     }
     // eigenvector: adj(N − λI) = Π_{j≠1}(λⱼ − λ) q qᵀ, take its largest column
-    let (_, adj) = det_adjugate(&(n - Matrix4::identity() * lambda));
+    let adj = adjugate4(&(n - Matrix4::identity() * lambda));
     let (mut best, mut norm2) = (0, T::zero());
     for j in 0..4 {
         let v = adj.column(j).norm_squared();
@@ -1010,7 +1028,7 @@ mod tests {
         let a = Matrix4::new(
             4.0, 1.0, -2.0, 0.5, 1.0, 3.0, 0.2, -1.0, -2.0, 0.2, 5.0, 0.3, 0.5, -1.0, 0.3, 2.0,
         );
-        let (det, adj) = det_adjugate(&a);
+        let (det, adj) = (determinant4(&a), adjugate4(&a));
         approx::assert_relative_eq!(det, a.determinant(), epsilon = 1e-12);
         approx::assert_relative_eq!(a * adj, Matrix4::identity() * det, epsilon = 1e-11);
     }
@@ -1022,7 +1040,7 @@ mod tests {
         // P(λ) = det(N − λI) at a few λ against the closed-form coefficients
         for &l in &[-2.0, 0.5, 3.0] {
             let direct = (n - Matrix4::identity() * l).determinant();
-            let (c0, _) = det_adjugate(&n);
+            let c0 = determinant4(&n);
             let p = l * l * l * l - 2.0 * s.norm_squared() * l * l - 8.0 * s.determinant() * l + c0;
             approx::assert_relative_eq!(direct, p, epsilon = 1e-10);
         }
