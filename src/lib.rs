@@ -25,6 +25,7 @@ case extrinsic (fixed axes). Each dual angle θ + εd is a rotation θ about and
 along one axis.";
 pub use dualeuler_core as core;
 pub mod anatomy;
+pub mod ankle;
 pub mod pivot;
 pub mod smooth;
 pub mod sqp;

@@ -1,0 +1,1216 @@
+//! The ankle study of the paper (Sections 3.2–4, Figs. 5–6, Appendix B): a simulated subject
+//! measured through the Flock-of-Birds emulator, and the pipeline from capture files to the
+//! dual Euler angles of the foot relative to the shank.
+//!
+//! # The simulated subject
+//!
+//! [`Subject::standard`] is a right leg lying horizontally in front of the transmitter (Flock
+//! axes: x away from the transmitter, z down), the shank fixed and the ankle in its neutral
+//! pose, with plausible anatomy in millimetres: the malleoli (MM, LM) 70 mm apart, the head of
+//! the fibula (HF) and the tibial tuberosity (TT) about 370 mm proximal, four non-collinear
+//! foot markers (heel, first and fifth metatarsal heads, dorsum) and three sensors: Bird 1 on
+//! the anterior tibia, Bird 2 on the lateral heel, Bird 3 on a stylus whose tip is 150 mm from
+//! its sensor.
+//!
+//! A study is recorded in one power-on of the emulator ([`record_study`]) as four sessions:
+//!
+//! * `digitise`: the foot at neutral with the stylus parked (the neutral window, where the poses
+//!   of the shank and foot sensors are taken), then the stylus tip held on MM, LM, HF, TT and
+//!   the four foot markers in turn while the stylus pivots about it in a cone of 20°;
+//! * `trial1`–`trial3`: dorsiflexion–plantarflexion from maximum plantarflexion to maximum
+//!   dorsiflexion and back ([`TrialScript`], about −25° … +15°), with the coupling the paper
+//!   reports: the foot everts (rotation about y′ decreases) and rotates externally (rotation
+//!   about x″ increases) as it dorsiflexes, with translations of a few millimetres.
+//!
+//! Each session's raw bytes are captured by the driver (`.bin` + `.meta` sidecar); a text
+//! manifest `study.txt` names the captures, the side, the Birds and the sample windows of the
+//! neutral pose and of each digitised point ([`Manifest`]). The captures in `data/ankle/` are
+//! embedded in the library as the default study ([`StudyData::embedded`]), recorded with the
+//! manual's noise ([`fob_driver::emulator::NoiseModel::manual`]) and seed [`DEFAULT_SEED`].
+//!
+//! # The pipeline
+//!
+//! Pure functions: capture → sensor poses per measurement cycle ([`sensor_cycles`]) →
+//! landmarks and foot markers by pivot calibration (B.1) and the neutral sensor poses
+//! ([`calibrate`]) → shank anatomical frame (Section 3.3) → foot markers in shank coordinates
+//! (B.2–B.5) → smoothing spline with GCV (Dohrmann et al. 1988) → closed-form fit of the foot
+//! markers to their neutral configuration (Section 2.2, `conventions.md` §7) → continuous
+//! dual Euler angles in the sequence z, y′, x″ ([`trial_angles`]); [`run_study`] does all and
+//! [`StudyResult::to_csv`] writes the table that the figures (`figures.rs`) are drawn
+//! from.
+//!
+//! Time is the sample index over the capture's measurement rate (the sidecar's `rate_hz`,
+//! 103.3 Hz), counted from the first complete measurement cycle of the session.
+//!
+//! # Examples
+//!
+//! ```
+//! use dualeuler::ankle::{run_study, AnkleOptions, StudyData};
+//!
+//! let study = run_study(&StudyData::embedded()?, &AnkleOptions::default())?;
+//! assert_eq!(study.trials.len(), 3);
+//! // every trial dorsiflexes past +10° and plantarflexes past −20° (degrees)
+//! for trial in &study.trials {
+//!     let z: Vec<f64> = trial.rows.iter().map(|r| r.angles_deg[0]).collect();
+//!     assert!(z.iter().cloned().fold(f64::MIN, f64::max) > 10.0);
+//!     assert!(z.iter().cloned().fold(f64::MAX, f64::min) < -20.0);
+//! }
+//! # Ok::<(), dualeuler::ankle::AnkleError>(())
+//! ```
+
+use std::fmt;
+use std::path::Path;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::Duration;
+
+use dualeuler_core::{
+    BatchOutput, DualEulerAngles, DualEulerExtraction, ExtractOptions, FitError, FitOptions,
+    FitReference, FrameStatus, ORTHOGONALITY_TOLERANCE, Sequence, compose, extract_batch,
+};
+use fob_driver::capture::Sidecar;
+use fob_driver::emulator::{Emulator, EmulatorConfig, MotionSource, NoiseModel, Pose, VirtualPort};
+use fob_driver::{Flock, Options, RecordFormat, Replay};
+use nalgebra::{
+    Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector4,
+};
+
+use crate::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_frame};
+use crate::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
+use crate::smooth::{SmoothError, SplineOptions, smooth_trajectory};
+
+/// The measurement rate of the emulated Flock, Hz (the paper's 103 Hz).
+pub const RATE_HZ: f64 = 103.3;
+/// The FBB address of the shank sensor.
+pub const SHANK_BIRD: u8 = 1;
+/// The FBB address of the foot sensor (lateral heel).
+pub const FOOT_BIRD: u8 = 2;
+/// The FBB address of the stylus sensor.
+pub const STYLUS_BIRD: u8 = 3;
+/// The emulator seed of the embedded captures.
+pub const DEFAULT_SEED: u64 = 2002;
+/// The names of the four shank landmarks, in the order of the manifest.
+pub const LANDMARK_NAMES: [&str; 4] = ["MM", "LM", "HF", "TT"];
+/// The names of the four foot markers of [`Subject::standard`].
+pub const FOOT_MARKER_NAMES: [&str; 4] = ["HEEL", "MT1", "MT5", "DORSUM"];
+
+const BAUD: u32 = 115_200;
+/// Neutral window, then one slot per digitised point: pivoting, with margins cut off.
+const NEUTRAL_CYCLES: usize = 52;
+const SLOT_START: usize = 60;
+const SLOT_CYCLES: usize = 160;
+const PIVOT_MARGIN: usize = 8;
+const PIVOT_CONE_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// Why the ankle study failed.
+#[derive(Debug)]
+pub enum AnkleError {
+    /// Reading, decoding or recording a capture (the driver's error).
+    Capture(fob_driver::Error),
+    /// Reading or writing a study file.
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        error: std::io::Error,
+    },
+    /// The manifest `study.txt` is malformed.
+    Manifest {
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A capture did not decode cleanly (truncated, framing errors or dropped bytes).
+    BadSession {
+        /// The session (capture stem).
+        session: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A manifest window lies beyond the session's cycles.
+    WindowOutOfRange {
+        /// The point (or `neutral`).
+        point: String,
+        /// Its end cycle.
+        end: usize,
+        /// The cycles the session has.
+        cycles: usize,
+    },
+    /// The pivot calibration of a digitised point failed.
+    Pivot {
+        /// The point.
+        point: String,
+        /// Why.
+        error: PivotError,
+    },
+    /// The shank frame or the sensor-to-segment chain failed.
+    Anatomy(AnatomyError),
+    /// Smoothing a foot-marker trajectory failed.
+    Smooth {
+        /// The trial.
+        trial: String,
+        /// Why.
+        error: SmoothError,
+    },
+    /// The foot markers cannot be fitted.
+    Fit(FitError),
+    /// Frames of a trial could not be fitted (status other than valid).
+    InvalidFrames {
+        /// The trial.
+        trial: String,
+        /// How many.
+        count: usize,
+    },
+    /// The dual Euler extraction failed.
+    Extract(String),
+}
+
+impl fmt::Display for AnkleError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Capture(e) => write!(f, "capture: {e}"),
+            Self::Io { path, error } => write!(f, "{path}: {error}"),
+            Self::Manifest { line, message } => write!(f, "study manifest line {line}: {message}"),
+            Self::BadSession { session, message } => write!(f, "session {session}: {message}"),
+            Self::WindowOutOfRange { point, end, cycles } => write!(
+                f,
+                "window of {point} ends at cycle {end}, but the session has {cycles} cycles"
+            ),
+            Self::Pivot { point, error } => write!(f, "pivot calibration of {point}: {error}"),
+            Self::Anatomy(e) => write!(f, "anatomy: {e}"),
+            Self::Smooth { trial, error } => write!(f, "smoothing {trial}: {error}"),
+            Self::Fit(e) => write!(f, "fit: {e}"),
+            Self::InvalidFrames { trial, count } => {
+                write!(f, "{trial}: {count} frames could not be fitted")
+            }
+            Self::Extract(e) => write!(f, "dual Euler extraction: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for AnkleError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Capture(e) => Some(e),
+            Self::Io { error, .. } => Some(error),
+            Self::Pivot { error, .. } => Some(error),
+            Self::Anatomy(e) => Some(e),
+            Self::Smooth { error, .. } => Some(error),
+            Self::Fit(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<fob_driver::Error> for AnkleError {
+    fn from(e: fob_driver::Error) -> Self {
+        Self::Capture(e)
+    }
+}
+
+impl From<AnatomyError> for AnkleError {
+    fn from(e: AnatomyError) -> Self {
+        Self::Anatomy(e)
+    }
+}
+
+impl From<FitError> for AnkleError {
+    fn from(e: FitError) -> Self {
+        Self::Fit(e)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The simulated subject and its motion
+// ---------------------------------------------------------------------------------------------
+
+/// A simulated subject at the neutral pose, all positions in transmitter coordinates (mm).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Subject {
+    /// The leg.
+    pub side: Side,
+    /// MM, LM, HF, TT.
+    pub landmarks: ShankLandmarks,
+    /// The foot markers, named ([`FOOT_MARKER_NAMES`] for the standard subject).
+    pub foot_markers: Vec<(String, Point3<f64>)>,
+    /// The shank sensor's pose (fixed: the shank does not move).
+    pub shank_sensor: Isometry3<f64>,
+    /// The foot sensor's pose at neutral.
+    pub foot_sensor: Isometry3<f64>,
+    /// The stylus tip in the stylus sensor's frame (sensor origin → tip).
+    pub stylus_tip: Vector3<f64>,
+    /// Where the stylus lies when not in use.
+    pub stylus_parked: Isometry3<f64>,
+}
+
+impl Subject {
+    /// The standard right-leg subject described in the [module docs](self).
+    #[must_use]
+    pub fn standard() -> Self {
+        // Shank axes in transmitter axes: X distal = +y_T, Y anterior = up = −z_T,
+        // Z lateral (subject's right) = X × Y = −x_T.
+        let axes = Matrix3::new(0.0, 0.0, -1.0, 1.0, 0.0, 0.0, 0.0, -1.0, 0.0);
+        let origin = Vector3::new(300.0, 120.0, 40.0);
+        let at = |x: f64, y: f64, z: f64| Point3::from(origin + axes * Vector3::new(x, y, z));
+        let landmarks = ShankLandmarks {
+            mm: at(-6.0, 9.0, -35.0),
+            lm: at(6.0, -9.0, 35.0),
+            hf: at(-372.0, -22.0, 38.0),
+            tt: at(-355.0, 34.0, 4.0),
+        };
+        let foot_markers = [
+            (62.0, -58.0, 6.0),
+            (38.0, 148.0, -34.0),
+            (52.0, 128.0, 41.0),
+            (8.0, 72.0, 2.0),
+        ]
+        .iter()
+        .zip(FOOT_MARKER_NAMES)
+        .map(|(&(x, y, z), name)| (name.to_string(), at(x, y, z)))
+        .collect();
+        let rotation = |a: f64, b: f64, c: f64| {
+            UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(axes))
+                * UnitQuaternion::from_euler_angles(a, b, c)
+        };
+        let pose = |p: Point3<f64>, q: UnitQuaternion<f64>| {
+            Isometry3::from_parts(Translation3::from(p.coords), q)
+        };
+        Self {
+            side: Side::Right,
+            landmarks,
+            foot_markers,
+            shank_sensor: pose(at(-180.0, 46.0, 6.0), rotation(0.1, -0.2, 0.3)),
+            foot_sensor: pose(at(42.0, -32.0, 46.0), rotation(-0.3, 0.15, 1.1)),
+            stylus_tip: Vector3::new(0.0, 0.0, 150.0),
+            stylus_parked: pose(
+                Point3::new(250.0, -150.0, -120.0),
+                UnitQuaternion::identity(),
+            ),
+        }
+    }
+
+    /// The true shank anatomical frame (Section 3.3) in transmitter coordinates.
+    ///
+    /// # Errors
+    ///
+    /// [`AnkleError::Anatomy`] if the landmarks do not define a frame for [`Subject::side`].
+    pub fn shank_frame(&self) -> Result<Isometry3<f64>, AnkleError> {
+        Ok(shank_frame(&self.landmarks, self.side)?)
+    }
+
+    /// The points digitised in the `digitise` session, in order: the four landmarks, then the
+    /// foot markers.
+    #[must_use]
+    pub fn digitised_points(&self) -> Vec<(String, Point3<f64>)> {
+        let l = &self.landmarks;
+        LANDMARK_NAMES
+            .iter()
+            .map(|n| n.to_string())
+            .zip([l.mm, l.lm, l.hf, l.tt])
+            .chain(self.foot_markers.iter().cloned())
+            .collect()
+    }
+}
+
+/// One scripted dorsiflexion–plantarflexion trial: the true dual Euler angles (sequence
+/// z, y′, x″) of the foot relative to the shank as functions of time.
+///
+/// The rotation about z runs from `plantar_deg` up to `dorsal_deg` and back,
+/// `θz = p + (d − p)(1 − cos 2πs)/2`, `s` the fraction of `duration_s`, with `hold_s` at
+/// maximum plantarflexion before and after. The other five follow `θz` (degrees, mm), with
+/// `g = coupling_gain` and `u = θz + 25°`:
+///
+/// * rotation about y′ (inversion > 0): `4 − 0.22 g u` — eversion grows with dorsiflexion;
+/// * rotation about x″ (external > 0): `−3 + g (0.2 u + 0.002 u²)` — so does external rotation;
+/// * translation along z (lateral shift): `1 + 0.05 g θz`;
+/// * along y′ (anterior drawer): `−0.08 g θz + 0.002 θz²`;
+/// * along x″ (distraction): `0.5 − 0.0015 g θz²`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialScript {
+    /// Maximum plantarflexion, degrees (negative).
+    pub plantar_deg: f64,
+    /// Maximum dorsiflexion, degrees.
+    pub dorsal_deg: f64,
+    /// Duration of the movement, s.
+    pub duration_s: f64,
+    /// Rest at maximum plantarflexion before and after the movement, s.
+    pub hold_s: f64,
+    /// Gain of the coupling, about 1.
+    pub coupling_gain: f64,
+}
+
+impl TrialScript {
+    /// The three trials of the embedded study.
+    #[must_use]
+    pub fn standard() -> [TrialScript; 3] {
+        let t = |plantar_deg, dorsal_deg, duration_s, coupling_gain| TrialScript {
+            plantar_deg,
+            dorsal_deg,
+            duration_s,
+            hold_s: 0.3,
+            coupling_gain,
+        };
+        [
+            t(-25.0, 15.0, 2.6, 1.0),
+            t(-27.0, 13.5, 2.9, 0.95),
+            t(-23.0, 16.0, 2.4, 1.05),
+        ]
+    }
+
+    /// The number of measurement cycles recorded for the trial at `rate_hz`.
+    #[must_use]
+    pub fn cycles(&self, rate_hz: f64) -> usize {
+        ((self.duration_s + 2.0 * self.hold_s) * rate_hz).ceil() as usize
+    }
+
+    /// The true dual Euler angles at `t_s` seconds (radians, mm; sequence `ZYX`).
+    #[must_use]
+    pub fn truth(&self, t_s: f64) -> DualEulerAngles<f64> {
+        let s = ((t_s - self.hold_s) / self.duration_s).clamp(0.0, 1.0);
+        let (p, d, g) = (self.plantar_deg, self.dorsal_deg, self.coupling_gain);
+        let z = p + (d - p) * (1.0 - (std::f64::consts::TAU * s).cos()) / 2.0;
+        let u = z + 25.0;
+        let y = 4.0 - 0.22 * g * u;
+        let x = -3.0 + g * (0.2 * u + 0.002 * u * u);
+        DualEulerAngles::from_parts(
+            Sequence::ZYX,
+            [z.to_radians(), y.to_radians(), x.to_radians()],
+            [
+                1.0 + 0.05 * g * z,
+                -0.08 * g * z + 0.002 * z * z,
+                0.5 - 0.0015 * g * z * z,
+            ],
+        )
+    }
+}
+
+/// The session being recorded, shared by the recorder and the motion source.
+#[derive(Debug, Clone, Copy)]
+enum Phase {
+    Digitise,
+    Trial(TrialScript),
+}
+
+#[derive(Debug)]
+struct PhaseState {
+    phase: Phase,
+    /// The emulator cycle of the session's first measurement.
+    start: Option<u64>,
+}
+
+/// The motion of the three sensors during a study.
+#[derive(Debug)]
+struct StudyMotion {
+    subject: Subject,
+    /// The true shank frame at neutral (the foot frame coincides with it at neutral).
+    shank: Isometry3<f64>,
+    /// The foot sensor in the foot frame.
+    foot_sensor_in_foot: Isometry3<f64>,
+    state: Arc<Mutex<PhaseState>>,
+}
+
+fn pose_of(iso: &Isometry3<f64>) -> Pose {
+    Pose {
+        position: iso.translation.vector,
+        orientation: iso.rotation,
+    }
+}
+
+impl StudyMotion {
+    fn stylus(&self, k: usize) -> Isometry3<f64> {
+        let points = self.subject.digitised_points();
+        if k < SLOT_START {
+            return self.subject.stylus_parked;
+        }
+        let slot = (k - SLOT_START) / SLOT_CYCLES;
+        let Some((_, point)) = points.get(slot) else {
+            return self.subject.stylus_parked;
+        };
+        // a cone of PIVOT_CONE_RAD about a slightly tilted base, one and a half turns
+        let within = ((k - SLOT_START) % SLOT_CYCLES) as f64 / SLOT_CYCLES as f64;
+        let phase = 3.0 * std::f64::consts::PI * within;
+        let tilt = 0.15 * slot as f64 - 0.5;
+        let r = UnitQuaternion::from_euler_angles(
+            PIVOT_CONE_RAD * phase.sin(),
+            PIVOT_CONE_RAD * phase.cos(),
+            tilt + 0.3 * phase.sin(),
+        );
+        // the tip stays on the point: p = L − R t
+        Isometry3::from_parts(
+            Translation3::from(point.coords - r * self.subject.stylus_tip),
+            r,
+        )
+    }
+}
+
+impl MotionSource for StudyMotion {
+    fn pose(&mut self, bird: u8, cycle: u64, _: Duration) -> Pose {
+        let (phase, k) = {
+            let mut s = self.state.lock().unwrap_or_else(PoisonError::into_inner);
+            let start = *s.start.get_or_insert(cycle);
+            (s.phase, cycle.saturating_sub(start) as usize)
+        };
+        match (bird, phase) {
+            (SHANK_BIRD, _) => pose_of(&self.subject.shank_sensor),
+            (FOOT_BIRD, Phase::Digitise) => pose_of(&self.subject.foot_sensor),
+            (FOOT_BIRD, Phase::Trial(script)) => {
+                let relative = compose_truth(&script.truth(k as f64 / RATE_HZ));
+                pose_of(&(self.shank * relative * self.foot_sensor_in_foot))
+            }
+            (_, Phase::Digitise) => pose_of(&self.stylus(k)),
+            (_, Phase::Trial(_)) => pose_of(&self.subject.stylus_parked),
+        }
+    }
+}
+
+/// The pose of the foot frame in the shank frame for dual Euler angles.
+#[must_use]
+pub fn compose_truth(angles: &DualEulerAngles<f64>) -> Isometry3<f64> {
+    compose(angles.sequence, angles.angles(), angles.displacements()).to_isometry()
+}
+
+/// The manifest text of a study recorded by [`record_study`].
+#[must_use]
+pub fn manifest_text(subject: &Subject, trials: usize) -> String {
+    let side = match subject.side {
+        Side::Right => "right",
+        Side::Left => "left",
+    };
+    let mut s = format!(
+        "dualeuler-ankle 1\nside {side}\nbirds shank={SHANK_BIRD} foot={FOOT_BIRD} stylus={STYLUS_BIRD}\n\
+         digitise digitise\nneutral 0 {NEUTRAL_CYCLES}\n"
+    );
+    for (i, (name, _)) in subject.digitised_points().iter().enumerate() {
+        let kind = if i < 4 { "landmark" } else { "marker" };
+        let start = SLOT_START + i * SLOT_CYCLES + PIVOT_MARGIN;
+        let end = SLOT_START + (i + 1) * SLOT_CYCLES - PIVOT_MARGIN;
+        s.push_str(&format!("{kind} {name} {start} {end}\n"));
+    }
+    for t in 1..=trials {
+        s.push_str(&format!("trial trial{t} trial{t}\n"));
+    }
+    s
+}
+
+/// Records a study into `dir` (created if missing): `digitise.bin`, `trial1.bin`, … with
+/// their `.meta` sidecars and the manifest `study.txt`, in one power-on of an emulated
+/// three-Bird flock (POSITION/QUATERNION records, group mode, 115 200 baud) on a virtual
+/// clock, so the files depend only on the arguments.
+///
+/// # Errors
+///
+/// [`AnkleError::Capture`] from the driver or the emulator, [`AnkleError::Io`] writing the
+/// manifest, [`AnkleError::Anatomy`] for a subject without a shank frame.
+pub fn record_study(
+    dir: &Path,
+    subject: &Subject,
+    trials: &[TrialScript],
+    noise: NoiseModel,
+    seed: u64,
+) -> Result<(), AnkleError> {
+    let io = |path: &Path| {
+        let path = path.display().to_string();
+        move |error| AnkleError::Io { path, error }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let shank = subject.shank_frame()?;
+    let state = Arc::new(Mutex::new(PhaseState {
+        phase: Phase::Digitise,
+        start: None,
+    }));
+    let motion = StudyMotion {
+        subject: subject.clone(),
+        shank,
+        foot_sensor_in_foot: shank.inverse() * subject.foot_sensor,
+        state: Arc::clone(&state),
+    };
+    let mut config = EmulatorConfig::flock(3);
+    config.noise = noise;
+    config.seed = seed;
+    config.baud = BAUD;
+    let port = VirtualPort::new(Emulator::new(config, Box::new(motion)));
+    let mut flock = Flock::new(port, Options::default());
+    flock.identify()?;
+    flock.auto_configure(3)?;
+    for bird in [SHANK_BIRD, FOOT_BIRD, STYLUS_BIRD] {
+        flock.set_format(bird, RecordFormat::PositionQuaternion)?;
+    }
+    flock.set_group_mode(true)?;
+    let digitise_cycles = SLOT_START + subject.digitised_points().len() * SLOT_CYCLES;
+    let mut sessions = vec![("digitise".to_string(), Phase::Digitise, digitise_cycles)];
+    for (i, t) in trials.iter().enumerate() {
+        sessions.push((
+            format!("trial{}", i + 1),
+            Phase::Trial(*t),
+            t.cycles(RATE_HZ),
+        ));
+    }
+    for (stem, phase, cycles) in sessions {
+        {
+            let mut s = state.lock().unwrap_or_else(PoisonError::into_inner);
+            *s = PhaseState { phase, start: None };
+        }
+        flock.start_capture(dir.join(format!("{stem}.bin")), BAUD, RATE_HZ)?;
+        for item in flock.stream()?.take(3 * cycles) {
+            item?;
+        }
+        flock.stop()?;
+        flock.finish_capture()?;
+        coalesce_chunks(&dir.join(format!("{stem}.bin")))?;
+    }
+    let manifest = dir.join("study.txt");
+    std::fs::write(&manifest, manifest_text(subject, trials.len())).map_err(io(&manifest))?;
+    Ok(())
+}
+
+/// Rewrites a capture's sidecar with one chunk per burst of bytes (a measurement cycle's
+/// group of records) instead of one per byte as the virtual port delivers them: chunks less
+/// than two byte times apart are merged and take the time of the last. This is what a host
+/// reading the port with a larger buffer records; the bytes are unchanged.
+fn coalesce_chunks(bin: &Path) -> Result<(), AnkleError> {
+    let io = |path: &Path| {
+        let path = path.display().to_string();
+        move |error| AnkleError::Io { path, error }
+    };
+    let meta = fob_driver::capture::sidecar_path(bin);
+    let sidecar = Sidecar::parse(&std::fs::read_to_string(&meta).map_err(io(&meta))?)?;
+    let data = std::fs::read(bin).map_err(io(bin))?;
+    let gap = Duration::from_secs_f64(2.0 * 10.0 / f64::from(sidecar.header.baud));
+    let mut bursts: Vec<(usize, usize, Duration)> = Vec::new();
+    for c in &sidecar.chunks {
+        let start = c.offset as usize;
+        match bursts.last_mut() {
+            Some((_, end, t)) if *end == start && c.time.saturating_sub(*t) <= gap => {
+                *end = start + c.len;
+                *t = c.time;
+            }
+            _ => bursts.push((start, start + c.len, c.time)),
+        }
+    }
+    let mut writer = fob_driver::capture::CaptureWriter::create(bin, &sidecar.header)?;
+    for (start, end, t) in bursts {
+        writer.chunk(data.get(start..end).unwrap_or_default(), t)?;
+    }
+    writer.finish(sidecar.end.map_or(0, |(records, _)| records))?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Study files
+// ---------------------------------------------------------------------------------------------
+
+/// A half-open range of measurement cycles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Window {
+    /// First cycle.
+    pub start: usize,
+    /// One past the last cycle.
+    pub end: usize,
+}
+
+/// A digitised point of the manifest.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DigitisedPoint {
+    /// Its name (`MM`, `LM`, `HF`, `TT` for the landmarks).
+    pub name: String,
+    /// A shank landmark (`true`) or a foot marker.
+    pub landmark: bool,
+    /// The cycles of the `digitise` session during which the stylus pivots about it.
+    pub window: Window,
+}
+
+/// The study manifest `study.txt`:
+///
+/// ```text
+/// dualeuler-ankle 1
+/// side right                      # or left
+/// birds shank=1 foot=2 stylus=3   # FBB addresses
+/// digitise digitise               # capture stem of the digitising session
+/// neutral 0 52                    # cycles [start, end) at the neutral pose
+/// landmark MM 68 212              # MM, LM, HF and TT, each once
+/// marker HEEL 708 852             # at least three foot markers
+/// trial trial1 trial1             # a trial's name and capture stem
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Manifest {
+    /// The leg.
+    pub side: Side,
+    /// FBB addresses of the shank, foot and stylus sensors.
+    pub birds: [u8; 3],
+    /// Capture stem of the digitising session.
+    pub digitise: String,
+    /// Cycles at the neutral pose.
+    pub neutral: Window,
+    /// Digitised landmarks and foot markers.
+    pub points: Vec<DigitisedPoint>,
+    /// Trials: name and capture stem.
+    pub trials: Vec<(String, String)>,
+}
+
+impl Manifest {
+    /// Parses a manifest (`#` starts a comment).
+    ///
+    /// # Errors
+    ///
+    /// [`AnkleError::Manifest`] with the line and what is wrong.
+    pub fn parse(text: &str) -> Result<Self, AnkleError> {
+        let bad = |line: usize, message: &str| AnkleError::Manifest {
+            line,
+            message: message.to_string(),
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.split('#').next().unwrap_or("").trim()))
+            .filter(|(_, l)| !l.is_empty());
+        match lines.next() {
+            Some((_, "dualeuler-ankle 1")) => {}
+            Some((n, _)) => return Err(bad(n, "expected the header `dualeuler-ankle 1`")),
+            None => return Err(bad(1, "empty manifest")),
+        }
+        let (mut side, mut birds, mut digitise, mut neutral) = (None, None, None, None);
+        let (mut points, mut trials) = (Vec::new(), Vec::new());
+        let window = |n: usize, a: &str, b: &str| -> Result<Window, AnkleError> {
+            let start: usize = a.parse().map_err(|_| bad(n, "bad start cycle"))?;
+            let end: usize = b.parse().map_err(|_| bad(n, "bad end cycle"))?;
+            if end <= start {
+                return Err(bad(n, "empty window"));
+            }
+            Ok(Window { start, end })
+        };
+        for (n, line) in lines {
+            let words: Vec<&str> = line.split_whitespace().collect();
+            match words.as_slice() {
+                ["side", "right"] => side = Some(Side::Right),
+                ["side", "left"] => side = Some(Side::Left),
+                ["birds", rest @ ..] => {
+                    let mut b = [0u8; 3];
+                    for (slot, key) in ["shank=", "foot=", "stylus="].iter().enumerate() {
+                        let v = rest
+                            .iter()
+                            .find_map(|w| w.strip_prefix(key))
+                            .ok_or_else(|| bad(n, "birds needs shank=, foot= and stylus="))?;
+                        b[slot] = v.parse().map_err(|_| bad(n, "bad bird address"))?;
+                    }
+                    birds = Some(b);
+                }
+                ["digitise", stem] => digitise = Some(stem.to_string()),
+                ["neutral", a, b] => neutral = Some(window(n, a, b)?),
+                [kind @ ("landmark" | "marker"), name, a, b] => points.push(DigitisedPoint {
+                    name: name.to_string(),
+                    landmark: *kind == "landmark",
+                    window: window(n, a, b)?,
+                }),
+                ["trial", name, stem] => trials.push((name.to_string(), stem.to_string())),
+                _ => return Err(bad(n, &format!("unrecognised line `{line}`"))),
+            }
+        }
+        let end = text.lines().count();
+        for name in LANDMARK_NAMES {
+            if points
+                .iter()
+                .filter(|p| p.landmark && p.name == name)
+                .count()
+                != 1
+            {
+                return Err(bad(end, &format!("landmark {name} must be given once")));
+            }
+        }
+        if points.iter().filter(|p| !p.landmark).count() < 3 {
+            return Err(bad(end, "at least three foot markers are needed"));
+        }
+        if trials.is_empty() {
+            return Err(bad(end, "no trial"));
+        }
+        Ok(Self {
+            side: side.ok_or_else(|| bad(end, "missing `side`"))?,
+            birds: birds.ok_or_else(|| bad(end, "missing `birds`"))?,
+            digitise: digitise.ok_or_else(|| bad(end, "missing `digitise`"))?,
+            neutral: neutral.ok_or_else(|| bad(end, "missing `neutral`"))?,
+            points,
+            trials,
+        })
+    }
+}
+
+/// A study: its manifest and the captures it names.
+#[derive(Debug, Clone)]
+pub struct StudyData {
+    /// The manifest.
+    pub manifest: Manifest,
+    /// The digitising session.
+    pub digitise: Replay,
+    /// The trials, in manifest order.
+    pub trials: Vec<Replay>,
+}
+
+macro_rules! embedded_capture {
+    ($stem:literal) => {
+        (
+            $stem,
+            include_bytes!(concat!("../data/ankle/", $stem, ".bin")).as_slice(),
+            include_str!(concat!("../data/ankle/", $stem, ".meta")),
+        )
+    };
+}
+
+/// The embedded default study (the captures in `data/ankle/`).
+const EMBEDDED: [(&str, &[u8], &str); 4] = [
+    embedded_capture!("digitise"),
+    embedded_capture!("trial1"),
+    embedded_capture!("trial2"),
+    embedded_capture!("trial3"),
+];
+const EMBEDDED_MANIFEST: &str = include_str!("../data/ankle/study.txt");
+
+impl StudyData {
+    /// The embedded default study, recorded by [`record_study`] from [`Subject::standard`],
+    /// [`TrialScript::standard`], the manual's noise and seed [`DEFAULT_SEED`].
+    ///
+    /// # Errors
+    ///
+    /// Only if the embedded files are inconsistent (a bug).
+    pub fn embedded() -> Result<Self, AnkleError> {
+        Self::from_sources(EMBEDDED_MANIFEST, |stem| {
+            EMBEDDED
+                .iter()
+                .find(|(s, _, _)| *s == stem)
+                .map(|(_, bin, meta)| (bin.to_vec(), meta.to_string()))
+                .ok_or_else(|| AnkleError::BadSession {
+                    session: stem.to_string(),
+                    message: "not among the embedded captures".into(),
+                })
+        })
+    }
+
+    /// Reads `dir/study.txt` and the captures it names (`stem.bin` + `stem.meta`).
+    ///
+    /// # Errors
+    ///
+    /// [`AnkleError::Io`], [`AnkleError::Manifest`], [`AnkleError::Capture`].
+    pub fn open(dir: &Path) -> Result<Self, AnkleError> {
+        let read = |path: std::path::PathBuf| {
+            std::fs::read(&path).map_err(|error| AnkleError::Io {
+                path: path.display().to_string(),
+                error,
+            })
+        };
+        let manifest = String::from_utf8_lossy(&read(dir.join("study.txt"))?).into_owned();
+        Self::from_sources(&manifest, |stem| {
+            let bin = read(dir.join(format!("{stem}.bin")))?;
+            let meta = String::from_utf8_lossy(&read(dir.join(format!("{stem}.meta")))?).into();
+            Ok((bin, meta))
+        })
+    }
+
+    fn from_sources(
+        manifest: &str,
+        mut load: impl FnMut(&str) -> Result<(Vec<u8>, String), AnkleError>,
+    ) -> Result<Self, AnkleError> {
+        let manifest = Manifest::parse(manifest)?;
+        let mut replay = |stem: &str| -> Result<Replay, AnkleError> {
+            let (bin, meta) = load(stem)?;
+            Ok(Replay::from_parts(Sidecar::parse(&meta)?, bin)?)
+        };
+        let digitise = replay(&manifest.digitise)?;
+        let trials = manifest
+            .trials
+            .iter()
+            .map(|(_, stem)| replay(stem))
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            manifest,
+            digitise,
+            trials,
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The pipeline
+// ---------------------------------------------------------------------------------------------
+
+/// The poses of the three sensors (shank, foot, stylus) per measurement cycle of a session.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorCycles {
+    /// Measurement rate, Hz (from the capture's sidecar).
+    pub rate_hz: f64,
+    /// Per cycle: shank, foot and stylus sensor poses (transmitter frame, mm).
+    pub poses: Vec<[Isometry3<f64>; 3]>,
+    /// The capture was cut short; `poses` holds its complete cycles.
+    pub truncated: bool,
+}
+
+/// Decodes a session into complete measurement cycles of the three `birds` (shank, foot,
+/// stylus). A cycle starts at each record of the shank Bird.
+///
+/// # Errors
+///
+/// [`AnkleError::BadSession`] when the capture has framing errors or dropped bytes (other than
+/// the cut record at the end of a truncated capture), or a cycle misses a Bird or an
+/// orientation.
+pub fn sensor_cycles(
+    session: &str,
+    replay: &Replay,
+    birds: [u8; 3],
+) -> Result<SensorCycles, AnkleError> {
+    let bad = |message: String| AnkleError::BadSession {
+        session: session.to_string(),
+        message,
+    };
+    let out = replay.decode(Options::default());
+    if let Some((at, e)) = out.errors.first() {
+        return Err(bad(format!("framing error before record {at}: {e}")));
+    }
+    // a truncated capture (a session cut short) replays to its last complete record; any
+    // other dropped byte is corruption
+    let cut = if out.summary.truncated {
+        out.summary.trailing_bytes
+    } else {
+        0
+    };
+    if out.summary.stats.dropped_bytes as usize > cut {
+        return Err(bad(format!(
+            "{} bytes dropped",
+            out.summary.stats.dropped_bytes
+        )));
+    }
+    let mut poses = Vec::new();
+    let mut current: [Option<Isometry3<f64>>; 3] = [None; 3];
+    let flush = |c: &mut [Option<Isometry3<f64>>; 3], poses: &mut Vec<_>, last: bool| {
+        match *c {
+            [Some(a), Some(b), Some(s)] => poses.push([a, b, s]),
+            [None, None, None] => {}
+            _ if last => {} // the stop command may cut the final cycle
+            _ => return Err(bad(format!("cycle {} misses a Bird", poses.len()))),
+        }
+        *c = [None; 3];
+        Ok(())
+    };
+    for r in &out.records {
+        let Some(slot) = birds.iter().position(|&b| b == r.record.bird) else {
+            continue;
+        };
+        let (Some(p), Some(q)) = (r.record.position, r.record.orientation) else {
+            return Err(bad(format!("Bird {} sends no pose", r.record.bird)));
+        };
+        if slot == 0 {
+            flush(&mut current, &mut poses, false)?;
+        }
+        current[slot] = Some(Isometry3::from_parts(Translation3::from(p), q));
+    }
+    flush(&mut current, &mut poses, true)?;
+    Ok(SensorCycles {
+        rate_hz: replay.header().rate_hz,
+        poses,
+        truncated: out.summary.truncated,
+    })
+}
+
+/// The mean of poses: arithmetic mean of the positions, normalised sign-aligned mean of the
+/// quaternions (exact for equal rotations, second-order accurate for a tight cluster).
+fn mean_pose(poses: impl Iterator<Item = Isometry3<f64>> + Clone) -> Isometry3<f64> {
+    let n = poses.clone().count().max(1) as f64;
+    let first = poses.clone().next().map(|p| p.rotation).unwrap_or_default();
+    let (mut t, mut q) = (Vector3::zeros(), Vector4::zeros());
+    for p in poses {
+        t += p.translation.vector;
+        let c = p.rotation.coords;
+        q += if c.dot(&first.coords) < 0.0 { -c } else { c };
+    }
+    Isometry3::from_parts(
+        Translation3::from(t / n),
+        UnitQuaternion::from_quaternion(Quaternion::from(q / n)),
+    )
+}
+
+/// What the digitising session gives: landmarks, foot markers, the shank frame and the
+/// sensor-to-segment chain of Appendix B.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    /// The leg.
+    pub side: Side,
+    /// Pivot calibration of each digitised point, in manifest order.
+    pub pivots: Vec<(DigitisedPoint, PivotCalibration)>,
+    /// The four landmarks (transmitter frame).
+    pub landmarks: ShankLandmarks,
+    /// The shank anatomical frame at neutral (transmitter frame).
+    pub shank_frame: Isometry3<f64>,
+    /// The foot-marker names, in the order of [`FootMarkers::markers_in_foot`].
+    pub marker_names: Vec<String>,
+    /// B.2–B.5.
+    pub chain: FootMarkers,
+}
+
+fn window<'a>(
+    cycles: &'a SensorCycles,
+    point: &str,
+    w: Window,
+) -> Result<&'a [[Isometry3<f64>; 3]], AnkleError> {
+    cycles
+        .poses
+        .get(w.start..w.end)
+        .ok_or_else(|| AnkleError::WindowOutOfRange {
+            point: point.to_string(),
+            end: w.end,
+            cycles: cycles.poses.len(),
+        })
+}
+
+/// Pivot calibration of every digitised point (B.1), the shank frame (Section 3.3) from the
+/// landmarks, and the chain B.2–B.5 from the mean sensor poses of the neutral window.
+///
+/// # Errors
+///
+/// [`AnkleError::WindowOutOfRange`], [`AnkleError::Pivot`], [`AnkleError::Anatomy`].
+pub fn calibrate(
+    manifest: &Manifest,
+    digitise: &SensorCycles,
+    pivot: &PivotOptions,
+) -> Result<Calibration, AnkleError> {
+    let neutral = window(digitise, "neutral", manifest.neutral)?;
+    let shank_sensor = mean_pose(neutral.iter().map(|c| c[0]));
+    let foot_sensor = mean_pose(neutral.iter().map(|c| c[1]));
+    let mut pivots = Vec::new();
+    for p in &manifest.points {
+        let stylus: Vec<Isometry3<f64>> = window(digitise, &p.name, p.window)?
+            .iter()
+            .map(|c| c[2])
+            .collect();
+        let cal = pivot_calibration(&stylus, pivot).map_err(|error| AnkleError::Pivot {
+            point: p.name.clone(),
+            error,
+        })?;
+        pivots.push((p.clone(), cal));
+    }
+    let landmark = |name: &str| {
+        pivots
+            .iter()
+            .find(|(p, _)| p.landmark && p.name == name)
+            .map(|(_, c)| c.landmark)
+            .unwrap_or_else(|| Point3::new(f64::NAN, f64::NAN, f64::NAN))
+    };
+    let landmarks = ShankLandmarks {
+        mm: landmark("MM"),
+        lm: landmark("LM"),
+        hf: landmark("HF"),
+        tt: landmark("TT"),
+    };
+    let frame = shank_frame(&landmarks, manifest.side)?;
+    let (marker_names, markers): (Vec<String>, Vec<Point3<f64>>) = pivots
+        .iter()
+        .filter(|(p, _)| !p.landmark)
+        .map(|(p, c)| (p.name.clone(), c.landmark))
+        .unzip();
+    let chain = FootMarkers::from_neutral(&frame, &shank_sensor, &foot_sensor, &markers)?;
+    Ok(Calibration {
+        side: manifest.side,
+        pivots,
+        landmarks,
+        shank_frame: frame,
+        marker_names,
+        chain,
+    })
+}
+
+/// Options of the pipeline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnkleOptions {
+    /// Smoothing of the foot-marker coordinates before the fit (the paper's GCV spline by
+    /// default); `None` fits the raw coordinates.
+    pub smoothing: Option<SplineOptions>,
+    /// Pivot calibration options.
+    pub pivot: PivotOptions,
+    /// Fit options.
+    pub fit: FitOptions,
+}
+
+impl Default for AnkleOptions {
+    fn default() -> Self {
+        Self {
+            smoothing: Some(SplineOptions::default()),
+            pivot: PivotOptions::default(),
+            fit: FitOptions::default(),
+        }
+    }
+}
+
+/// One row of the result: a frame of a trial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngleRow {
+    /// Time since the first cycle, s.
+    pub time_s: f64,
+    /// Rotations about z, y′, x″ in degrees: dorsiflexion (+) / plantarflexion,
+    /// inversion (+) / eversion, external (+) / internal rotation.
+    pub angles_deg: [f64; 3],
+    /// Translations along z, y′, x″ in mm: lateral shift, anterior drawer, distraction (right
+    /// leg; the left leg's are the opposites, see [`crate::anatomy`]).
+    pub displacements_mm: [f64; 3],
+    /// RMS residual of the marker fit, mm.
+    pub fit_rms_mm: f64,
+}
+
+/// The dual Euler angles of one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialAngles {
+    /// The trial's name.
+    pub name: String,
+    /// One row per measurement cycle.
+    pub rows: Vec<AngleRow>,
+}
+
+/// Dual Euler angles (`ZYX`, continuous) of the foot relative to the shank for every cycle of
+/// a trial: B.3–B.5 → smoothing → closed-form fit → extraction.
+///
+/// # Errors
+///
+/// [`AnkleError::Anatomy`], [`AnkleError::Smooth`], [`AnkleError::Fit`],
+/// [`AnkleError::InvalidFrames`], [`AnkleError::Extract`].
+pub fn trial_angles(
+    name: &str,
+    calibration: &Calibration,
+    cycles: &SensorCycles,
+    options: &AnkleOptions,
+) -> Result<TrialAngles, AnkleError> {
+    let shank: Vec<Isometry3<f64>> = cycles.poses.iter().map(|c| c[0]).collect();
+    let foot: Vec<Isometry3<f64>> = cycles.poses.iter().map(|c| c[1]).collect();
+    let tracked = calibration.chain.track(&shank, &foot)?;
+    let frames = tracked.len();
+    let m = calibration.chain.markers_in_foot().len();
+    let time: Vec<f64> = (0..frames).map(|k| k as f64 / cycles.rate_hz).collect();
+    // per marker trajectories, smoothed
+    let mut current = vec![Vector3::zeros(); frames * m];
+    for j in 0..m {
+        let raw: Vec<Vector3<f64>> = tracked.iter().map(|f| f[j].coords).collect();
+        let smoothed = match &options.smoothing {
+            Some(o) => {
+                smooth_trajectory(&time, &raw, o)
+                    .map_err(|error| AnkleError::Smooth {
+                        trial: name.to_string(),
+                        error,
+                    })?
+                    .points
+            }
+            None => raw,
+        };
+        for (k, p) in smoothed.into_iter().enumerate() {
+            current[k * m + j] = p;
+        }
+    }
+    let reference: Vec<Vector3<f64>> = calibration
+        .chain
+        .markers_in_foot()
+        .iter()
+        .map(|p| p.coords)
+        .collect();
+    let fitter = FitReference::new(&reference, None, &options.fit)?;
+    let mut rotations = vec![Matrix3::zeros(); frames];
+    let mut translations = vec![Vector3::zeros(); frames];
+    let mut rms = vec![0.0; frames];
+    let mut status = vec![FrameStatus::Valid; frames];
+    let summary = fitter.fit_batch(
+        &current,
+        BatchOutput {
+            rotations: &mut rotations,
+            translations: &mut translations,
+            rms: &mut rms,
+            status: &mut status,
+            residuals: None,
+        },
+    )?;
+    if summary.valid != frames {
+        return Err(AnkleError::InvalidFrames {
+            trial: name.to_string(),
+            count: frames - summary.valid,
+        });
+    }
+    let blank = DualEulerExtraction {
+        angles: DualEulerAngles::from_parts(Sequence::ZYX, [0.0; 3], [0.0; 3]),
+        conditioning: 0.0,
+        locked: false,
+        unrepresented: Vector3::zeros(),
+    };
+    let mut out = vec![blank; frames];
+    extract_batch(
+        Sequence::ZYX,
+        &rotations,
+        &translations,
+        &ExtractOptions::default(),
+        ORTHOGONALITY_TOLERANCE,
+        true,
+        &mut out,
+    )
+    .map_err(|e| AnkleError::Extract(e.to_string()))?;
+    let rows = out
+        .iter()
+        .zip(&rms)
+        .enumerate()
+        .map(|(k, (e, &fit_rms_mm))| AngleRow {
+            time_s: time[k],
+            angles_deg: e.angles.angles().map(f64::to_degrees),
+            displacements_mm: e.angles.displacements(),
+            fit_rms_mm,
+        })
+        .collect();
+    Ok(TrialAngles {
+        name: name.to_string(),
+        rows,
+    })
+}
+
+/// The result of a whole study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyResult {
+    /// Landmarks, markers, shank frame.
+    pub calibration: Calibration,
+    /// The trials, in manifest order.
+    pub trials: Vec<TrialAngles>,
+}
+
+/// The header of [`StudyResult::to_csv`].
+pub const CSV_HEADER: &str =
+    "trial,time_s,theta_z_deg,theta_y_deg,theta_x_deg,d_z_mm,d_y_mm,d_x_mm,fit_rms_mm";
+
+impl StudyResult {
+    /// The table of all trials: [`CSV_HEADER`], then one line per frame.
+    #[must_use]
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from(CSV_HEADER);
+        s.push('\n');
+        for t in &self.trials {
+            for r in &t.rows {
+                let [az, ay, ax] = r.angles_deg;
+                let [dz, dy, dx] = r.displacements_mm;
+                s.push_str(&format!(
+                    "{},{:.5},{az:.6},{ay:.6},{ax:.6},{dz:.6},{dy:.6},{dx:.6},{:.6}\n",
+                    t.name, r.time_s, r.fit_rms_mm
+                ));
+            }
+        }
+        s
+    }
+}
+
+/// The whole pipeline on a study.
+///
+/// # Errors
+///
+/// Those of [`sensor_cycles`], [`calibrate`] and [`trial_angles`].
+pub fn run_study(data: &StudyData, options: &AnkleOptions) -> Result<StudyResult, AnkleError> {
+    let m = &data.manifest;
+    let digitise = sensor_cycles(&m.digitise, &data.digitise, m.birds)?;
+    let calibration = calibrate(m, &digitise, &options.pivot)?;
+    let trials = m
+        .trials
+        .iter()
+        .zip(&data.trials)
+        .map(|((name, stem), replay)| {
+            let cycles = sensor_cycles(stem, replay, m.birds)?;
+            trial_angles(name, &calibration, &cycles, options)
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(StudyResult {
+        calibration,
+        trials,
+    })
+}

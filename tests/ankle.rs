@@ -1,0 +1,258 @@
+//! The ankle study: recovered dual Euler angles against the scripted truth, the embedded
+//! captures against the generator, and the figure data's coupling pattern.
+
+use std::path::{Path, PathBuf};
+
+use dualeuler::ankle::{
+    AnkleError, AnkleOptions, DEFAULT_SEED, Manifest, StudyData, StudyResult, Subject, TrialScript,
+    record_study, run_study,
+};
+use fob_driver::emulator::NoiseModel;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dualeuler-ankle-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn data_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/ankle")
+}
+
+/// Largest and RMS errors of the six components against the scripted truth over all trials:
+/// `[rotation z, y, x (deg), translation z, y, x (mm)]`.
+fn errors(result: &StudyResult) -> ([f64; 6], [f64; 6]) {
+    let scripts = TrialScript::standard();
+    let (mut max, mut sum, mut n) = ([0.0f64; 6], [0.0f64; 6], 0usize);
+    for (trial, script) in result.trials.iter().zip(&scripts) {
+        for r in &trial.rows {
+            let truth = script.truth(r.time_s);
+            let a = truth.angles().map(f64::to_degrees);
+            let d = truth.displacements();
+            for i in 0..3 {
+                let e = [r.angles_deg[i] - a[i], r.displacements_mm[i] - d[i]];
+                for (j, e) in e.iter().enumerate() {
+                    let c = i + 3 * j;
+                    max[c] = max[c].max(e.abs());
+                    sum[c] += e * e;
+                }
+            }
+            n += 1;
+        }
+    }
+    (max, sum.map(|s| (s / n as f64).sqrt()))
+}
+
+fn record(name: &str, noise: NoiseModel) -> PathBuf {
+    let dir = scratch(name);
+    record_study(
+        &dir,
+        &Subject::standard(),
+        &TrialScript::standard(),
+        noise,
+        DEFAULT_SEED,
+    )
+    .unwrap();
+    dir
+}
+
+#[test]
+fn embedded_captures_are_what_the_generator_records() {
+    // Set DUALEULER_WRITE_ANKLE_CAPTURES=1 (tools/make_ankle_captures.sh) to rewrite them.
+    let dir = record("embedded", NoiseModel::manual());
+    let write = std::env::var_os("DUALEULER_WRITE_ANKLE_CAPTURES").is_some();
+    let mut total = 0;
+    for file in [
+        "study.txt",
+        "digitise.bin",
+        "digitise.meta",
+        "trial1.bin",
+        "trial1.meta",
+        "trial2.bin",
+        "trial2.meta",
+        "trial3.bin",
+        "trial3.meta",
+    ] {
+        let fresh = std::fs::read(dir.join(file)).unwrap();
+        total += fresh.len();
+        if write {
+            std::fs::write(data_dir().join(file), &fresh).unwrap();
+        } else {
+            let committed = std::fs::read(data_dir().join(file)).unwrap();
+            assert!(
+                fresh == committed,
+                "{file} differs from the generator's output"
+            );
+        }
+    }
+    assert!(total < 400_000, "captures take {total} bytes");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn noise_free_study_recovers_the_scripted_motion_tightly() {
+    let dir = record("clean", NoiseModel::none());
+    let result = run_study(&StudyData::open(&dir).unwrap(), &AnkleOptions::default()).unwrap();
+    std::fs::remove_dir_all(dir).unwrap();
+    // landmarks and foot markers from the pivot calibration: record quantisation only
+    // (14-bit words: position steps of 36 in / 8192 = 0.11 mm)
+    let subject = Subject::standard();
+    for ((point, cal), (name, truth)) in result
+        .calibration
+        .pivots
+        .iter()
+        .zip(subject.digitised_points())
+    {
+        assert_eq!(point.name, name);
+        let e = (cal.landmark - truth).norm();
+        eprintln!(
+            "{name}: pivot error {e:.4} mm, rms {:.4} mm",
+            cal.rms_residual
+        );
+        assert!(e < 0.15, "{name}: {e} mm");
+    }
+    let (max, rms) = errors(&result);
+    eprintln!("noise off: max {max:.4?}, rms {rms:.4?}");
+    for c in 0..3 {
+        assert!(max[c] < 0.05, "rotation {c}: max error {} deg", max[c]);
+        assert!(
+            max[c + 3] < 0.1,
+            "translation {c}: max error {} mm",
+            max[c + 3]
+        );
+    }
+}
+
+#[test]
+fn embedded_study_is_within_the_papers_accuracy() {
+    // The emulator's noise is the manual's (1.8 mm / 0.5° fixed per sensor, 0.76 mm / 0.1°
+    // per sample at 12 in); the paper's gimbal test (Table 1) found mean errors below 1° and
+    // 1 mm, which is the bound here for the RMS error of every component.
+    let result = run_study(&StudyData::embedded().unwrap(), &AnkleOptions::default()).unwrap();
+    let (max, rms) = errors(&result);
+    eprintln!("manual noise, smoothed: max {max:.3?}, rms {rms:.3?}");
+    for c in 0..3 {
+        assert!(rms[c] < 1.0, "rotation {c}: rms error {} deg", rms[c]);
+        assert!(
+            rms[c + 3] < 1.0,
+            "translation {c}: rms error {} mm",
+            rms[c + 3]
+        );
+    }
+    // smoothing helps: the raw fit is noisier
+    let raw = run_study(
+        &StudyData::embedded().unwrap(),
+        &AnkleOptions {
+            smoothing: None,
+            ..AnkleOptions::default()
+        },
+    )
+    .unwrap();
+    let (_, rms_raw) = errors(&raw);
+    eprintln!("manual noise, raw: rms {rms_raw:.3?}");
+    assert!(rms_raw.iter().sum::<f64>() > rms.iter().sum::<f64>());
+}
+
+#[test]
+fn csv_holds_every_frame_and_the_coupling_pattern() {
+    let result = run_study(&StudyData::embedded().unwrap(), &AnkleOptions::default()).unwrap();
+    let csv = result.to_csv();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(dualeuler::ankle::CSV_HEADER));
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    let frames: usize = result.trials.iter().map(|t| t.rows.len()).sum();
+    assert_eq!(rows.len(), frames);
+    for trial in ["trial1", "trial2", "trial3"] {
+        let v: Vec<[f64; 7]> = rows
+            .iter()
+            .filter(|r| r[0] == trial)
+            .map(|r| std::array::from_fn(|i| r[i + 2].parse().unwrap()))
+            .collect();
+        // eversion (rotation about y′ decreasing) and external rotation (about x″ increasing)
+        // as the foot dorsiflexes: compare the 10 % most plantarflexed frames with the 10 %
+        // most dorsiflexed, and the least-squares slopes against θz
+        let mut by_z = v.clone();
+        by_z.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let tenth = by_z.len() / 10;
+        let mean = |s: &[[f64; 7]], i: usize| s.iter().map(|r| r[i]).sum::<f64>() / s.len() as f64;
+        let (plantar, dorsal) = (&by_z[..tenth], &by_z[by_z.len() - tenth..]);
+        assert!(
+            mean(dorsal, 0) - mean(plantar, 0) > 30.0,
+            "{trial}: range of motion"
+        );
+        assert!(
+            mean(dorsal, 1) < mean(plantar, 1) - 5.0,
+            "{trial}: eversion"
+        );
+        assert!(
+            mean(dorsal, 2) > mean(plantar, 2) + 5.0,
+            "{trial}: external rotation"
+        );
+        let slope = |i: usize| {
+            let (mz, mi) = (mean(&v, 0), mean(&v, i));
+            let sxy: f64 = v.iter().map(|r| (r[0] - mz) * (r[i] - mi)).sum();
+            let sxx: f64 = v.iter().map(|r| (r[0] - mz).powi(2)).sum();
+            sxy / sxx
+        };
+        assert!(
+            (slope(1) + 0.22).abs() < 0.05,
+            "{trial}: dθy/dθz = {}",
+            slope(1)
+        );
+        assert!(slope(2) > 0.15, "{trial}: dθx/dθz = {}", slope(2));
+        assert!(v.iter().all(|r| r[6] < 3.0), "{trial}: fit rms");
+    }
+}
+
+#[test]
+fn bad_manifests_and_captures_are_typed_errors() {
+    let good = std::fs::read_to_string(data_dir().join("study.txt")).unwrap();
+    assert!(Manifest::parse(&good).is_ok());
+    let cases = [
+        ("", 1),
+        ("dualeuler-ankle 2\n", 1),
+        (&*good.replace("side right", "side middle"), 2),
+        (&*good.replace("neutral 0 52", "neutral 52 0"), 5),
+        (
+            &*good.replace("landmark TT", "marker TT"),
+            good.lines().count(),
+        ),
+    ];
+    for (text, line) in cases {
+        match Manifest::parse(text) {
+            Err(AnkleError::Manifest { line: l, .. }) => assert_eq!(l, line, "{text}"),
+            other => panic!("{other:?}"),
+        }
+    }
+    // a truncated trial capture: the cut final cycle is dropped, the rest is used
+    let dir = scratch("truncated");
+    std::fs::create_dir_all(&dir).unwrap();
+    for entry in std::fs::read_dir(data_dir()).unwrap() {
+        let p = entry.unwrap().path();
+        std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+    }
+    let bin = std::fs::read(dir.join("trial2.bin")).unwrap();
+    let cut = bin.len() / 2 + 7;
+    std::fs::write(dir.join("trial2.bin"), &bin[..cut]).unwrap();
+    let study = StudyData::open(&dir).unwrap();
+    let result = run_study(&study, &AnkleOptions::default()).unwrap();
+    // three POSITION/QUATERNION records of 15 bytes (with the group address) per cycle
+    assert_eq!(result.trials[1].rows.len(), cut / 45);
+    // a missing capture names the file
+    std::fs::remove_file(dir.join("trial3.meta")).unwrap();
+    match StudyData::open(&dir) {
+        Err(AnkleError::Io { path, .. }) => assert!(path.ends_with("trial3.meta")),
+        other => panic!("{other:?}"),
+    }
+    // a window beyond the session
+    let long = good.replace("neutral 0 52", "neutral 0 99999");
+    std::fs::write(dir.join("study.txt"), long).unwrap();
+    std::fs::copy(data_dir().join("trial3.meta"), dir.join("trial3.meta")).unwrap();
+    match run_study(&StudyData::open(&dir).unwrap(), &AnkleOptions::default()) {
+        Err(AnkleError::WindowOutOfRange { point, .. }) => assert_eq!(point, "neutral"),
+        other => panic!("{other:?}"),
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
