@@ -26,6 +26,7 @@ along one axis.";
 pub use dualeuler_core as core;
 pub mod anatomy;
 pub mod ankle;
+pub mod figures;
 pub mod pivot;
 pub mod smooth;
 pub mod sqp;
