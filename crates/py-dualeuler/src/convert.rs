@@ -7,13 +7,16 @@
 //! go back through [`to_array`] / [`finite_array`].
 //!
 //! Storage trap (style guide §7.2): nalgebra's `Matrix3` is column-major, numpy's C order is
-//! row-major. [`matrix_from_rows`] and [`write_rows`] are the only two places that cross
-//! between the two.
+//! row-major. [`matrix_from_rows`], [`write_rows`] and [`put_rows`] are the only places that
+//! cross between the two; only `(…, 3)` buffers are reinterpreted (as `Vector3` slices, which
+//! have no storage order: [`Borrowed::vectors`]).
 
 use dualeuler_core::Sequence;
 use nalgebra::{Matrix3, Vector3};
+use numpy::ndarray::IxDyn;
 use numpy::{
-    Element, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+    Element, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray,
+    PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -130,6 +133,15 @@ pub(crate) fn write_rows(m: &Matrix3<f64>, out: &mut Vec<f64>) {
     out.extend(m.transpose().iter());
 }
 
+/// Writes `m` into `out` (9 values) in numpy C order (row after row).
+pub(crate) fn put_rows(m: &Matrix3<f64>, out: &mut [f64]) {
+    for (row, chunk) in out.chunks_exact_mut(3).enumerate() {
+        for (col, x) in chunk.iter_mut().enumerate() {
+            *x = m[(row, col)];
+        }
+    }
+}
+
 /// The shape as numpy prints it: `(5, 3)`, `(3,)`, `()`.
 pub(crate) fn shape_text(shape: &[usize]) -> String {
     match shape {
@@ -192,17 +204,102 @@ pub(crate) fn real_array<'py>(
     Ok(untyped)
 }
 
-/// [`frames`] for an array from [`real_array`], with the frame-axis and NaN rules given.
+/// A C-contiguous float64 argument borrowed from numpy without copying: a single frame or
+/// `count` frames of `shape`. Finiteness is not checked here: the kernels check their frames
+/// (and name the first bad one), so the data is read once.
+///
+/// The numpy borrow flag guards against aliasing mutable borrows from Rust; as with any numpy
+/// function that releases the interpreter, another Python thread writing into the same array
+/// during the call races with it.
+#[derive(Debug)]
+pub(crate) struct Borrowed<'py> {
+    /// The argument's name, for error messages.
+    pub name: &'static str,
+    /// The float64, C-contiguous array (the caller's own when it already was one).
+    pub array: PyReadonlyArrayDyn<'py, f64>,
+    /// The number of frames (1 for a single frame).
+    pub count: usize,
+    /// Whether the caller passed a frame axis.
+    pub batched: bool,
+}
+
+impl Borrowed<'_> {
+    /// The values, frame after frame, each frame in C (row-major) order.
+    ///
+    /// # Errors
+    /// Only if the array is not contiguous (an internal error: it was made contiguous).
+    pub(crate) fn values(&self) -> PyResult<&[f64]> {
+        self.array.as_slice().map_err(not_contiguous)
+    }
+
+    /// The values as 3-vectors (`(…, 3)` arrays: frames of vectors or of markers). A C-order
+    /// `(…, 3)` buffer is exactly a sequence of `Vector3` (no storage-order issue for vectors).
+    ///
+    /// # Errors
+    /// Only for a length that is not a multiple of 3 (an internal error).
+    pub(crate) fn vectors(&self) -> PyResult<&[Vector3<f64>]> {
+        bytemuck::try_cast_slice(self.values()?).map_err(|e| internal(&e.to_string()))
+    }
+}
+
+/// The `RuntimeError` of a broken internal invariant.
+pub(crate) fn internal(what: &str) -> PyErr {
+    pyo3::exceptions::PyRuntimeError::new_err(format!(
+        "internal error in dualeuler (please report): {what}"
+    ))
+}
+
+/// The internal error of a numpy array that should have been contiguous.
+pub(crate) fn not_contiguous(error: impl std::fmt::Display) -> PyErr {
+    internal(&error.to_string())
+}
+
+/// The frame count and axis of an argument, for [`broadcast`].
+pub(crate) trait Framed {
+    /// The argument's name.
+    fn name(&self) -> &'static str;
+    /// The number of frames.
+    fn count(&self) -> usize;
+    /// Whether the caller passed a frame axis.
+    fn batched(&self) -> bool;
+}
+
+impl Framed for Frames {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn count(&self) -> usize {
+        self.count
+    }
+    fn batched(&self) -> bool {
+        self.batched
+    }
+}
+
+impl Framed for Borrowed<'_> {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn count(&self) -> usize {
+        self.count
+    }
+    fn batched(&self) -> bool {
+        self.batched
+    }
+}
+
+/// The argument `name` of array `array` (from [`real_array`]) as [`Borrowed`] frames of
+/// `shape`: the shape and frame-count checks, then `numpy.ascontiguousarray(array, float64)`,
+/// which returns the array itself when it already is C-contiguous float64.
 ///
 /// # Errors
-/// As [`frames`]; with [`Nan::Missing`] only infinities are `NonFiniteError`.
-pub(crate) fn frames_with(
-    array: &Bound<'_, PyUntypedArray>,
+/// `ShapeError` for a wrong shape or no frames.
+pub(crate) fn borrow_with<'py>(
+    array: &Bound<'py, PyUntypedArray>,
     name: &'static str,
     shape: FrameShape,
     layout: Layout,
-    nan: Nan,
-) -> PyResult<Frames> {
+) -> PyResult<Borrowed<'py>> {
     let py = array.py();
     let dims = array.shape().to_vec();
     let frame_dims = shape.dims();
@@ -230,11 +327,42 @@ pub(crate) fn frames_with(
     let float = numpy
         .getattr("ascontiguousarray")?
         .call1((array, numpy.getattr("float64")?))?;
-    let data = float
-        .cast::<PyArrayDyn<f64>>()?
-        .readonly()
-        .as_slice()?
-        .to_vec();
+    let array = float.cast_into::<PyArrayDyn<f64>>()?.readonly();
+    Ok(Borrowed {
+        name,
+        array,
+        count,
+        batched,
+    })
+}
+
+/// [`borrow_with`] of an array-like with a frame axis allowed.
+///
+/// # Errors
+/// As [`real_array`] and [`borrow_with`].
+pub(crate) fn borrow<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &'static str,
+    shape: FrameShape,
+) -> PyResult<Borrowed<'py>> {
+    borrow_with(&real_array(obj, name)?, name, shape, Layout::Frames)
+}
+
+/// [`frames`] for an array from [`real_array`], with the frame-axis and NaN rules given: an
+/// owned, finiteness-checked copy of [`borrow_with`].
+///
+/// # Errors
+/// As [`frames`]; with [`Nan::Missing`] only infinities are `NonFiniteError`.
+pub(crate) fn frames_with(
+    array: &Bound<'_, PyUntypedArray>,
+    name: &'static str,
+    shape: FrameShape,
+    layout: Layout,
+    nan: Nan,
+) -> PyResult<Frames> {
+    let borrowed = borrow_with(array, name, shape, layout)?;
+    let data = borrowed.values()?.to_vec();
+    let (count, batched) = (borrowed.count, borrowed.batched);
     let bad = |x: &f64| match nan {
         Nan::Rejected => !x.is_finite(),
         Nan::Missing => x.is_infinite(),
@@ -260,6 +388,22 @@ pub(crate) fn frames_with(
         batched,
         shape,
     })
+}
+
+/// A new zero-filled numpy array of `count` frames of `frame_dims`, with the frame axis only
+/// when `batched`: the kernels write their results straight into it.
+pub(crate) fn output<'py, T: Element>(
+    py: Python<'py>,
+    count: usize,
+    batched: bool,
+    frame_dims: &[usize],
+) -> Bound<'py, PyArrayDyn<T>> {
+    let mut dims = Vec::with_capacity(frame_dims.len() + 1);
+    if batched {
+        dims.push(count);
+    }
+    dims.extend_from_slice(frame_dims);
+    PyArrayDyn::zeros(py, IxDyn(&dims), false)
 }
 
 /// Checks that an output is finite, so that an overflow (inputs near `f64::MAX`) surfaces as an
@@ -288,15 +432,16 @@ fn ensure_finite(data: &[f64], name: &str, frame_len: usize, batched: bool) -> P
 ///
 /// # Errors
 /// `ShapeError` when both have several frames and the counts differ.
-pub(crate) fn broadcast(a: &Frames, b: &Frames) -> PyResult<(usize, bool)> {
-    let batched = a.batched || b.batched;
-    match (a.count, b.count) {
+pub(crate) fn broadcast(a: &impl Framed, b: &impl Framed) -> PyResult<(usize, bool)> {
+    let batched = a.batched() || b.batched();
+    match (a.count(), b.count()) {
         (n, m) if n == m => Ok((n, batched)),
         (1, m) => Ok((m, batched)),
         (n, 1) => Ok((n, batched)),
         (n, m) => Err(ShapeError::new_err(format!(
             "{} and {} must have the same number of frames (or one of them a single frame), got {n} and {m}",
-            a.name, b.name
+            a.name(),
+            b.name()
         ))),
     }
 }
@@ -379,8 +524,8 @@ pub(crate) fn to_array<'py, T: Element>(
     dims.extend_from_slice(frame_dims);
     let expected: usize = dims.iter().product();
     if data.len() != expected {
-        return Err(pyo3::exceptions::PyRuntimeError::new_err(format!(
-            "internal error in dualeuler (please report): {} values for shape {}",
+        return Err(internal(&format!(
+            "{} values for shape {}",
             data.len(),
             shape_text(&dims)
         )));

@@ -1,15 +1,15 @@
-//! `fit`: the closed-form marker fit (conventions §7 `closed-form`) and its result class
-//! `FitReport`.
+//! `fit` (the closed-form marker fit, conventions §7 `closed-form`, and the paper's SQP
+//! estimator, `method="paper"`) and its result class `FitReport`.
 //!
-//! As in [`crate::kinematics`], `fit_py` converts, releases the interpreter and calls the pure
-//! functions [`fit_single`] / [`fit_frames`] beside it, which call `dualeuler-core`'s
-//! `FitReference`.
+//! [`Fitter`] fits one frame with `dualeuler-core`'s `FitReference` or the root package's
+//! `sqp::fit_paper`; `fit_py` and `dual_euler_angles` ([`crate::pipeline`]) loop over the frames
+//! of the caller's marker array (borrowed, not copied) and write straight into numpy arrays.
 
 use std::ffi::CString;
 
+use dualeuler::sqp::{SqpError, SqpOptions, SqpStatus, fit_paper};
 use dualeuler_core::{
-    BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
-    FitReference, FrameStatus,
+    DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions, FitReference,
 };
 use nalgebra::{Matrix3, Vector3};
 use numpy::{
@@ -20,132 +20,238 @@ use pyo3::prelude::*;
 use pyo3::types::{PyIterator, PyList, PyTuple};
 
 use crate::convert::{
-    FrameShape, Frames, Layout, Nan, frames_with, non_negative, real_array, to_array, write_rows,
+    Borrowed, FrameShape, Frames, Layout, Nan, borrow_with, frames_with, non_negative,
+    not_contiguous, output, put_rows, real_array, shape_text,
 };
 use crate::error::{FitError, FitWarning, NonFiniteError, ShapeError, guarded};
 
 /// A float64 numpy array of any shape.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
 
-/// The fit of `count` frames of `markers` markers as flat arrays; NaN outputs for frames that
-/// are not valid.
-#[derive(Clone, PartialEq, Debug)]
-pub(crate) struct Fitted {
-    /// `count × 9` rotation entries, C order.
-    pub rotations: Vec<f64>,
-    /// `count × 3` translations.
-    pub translations: Vec<f64>,
-    /// `count × 9` dual parts `[t]× R`, C order.
-    pub dual: Vec<f64>,
-    /// `count` weighted RMS residuals.
-    pub rms: Vec<f64>,
-    /// `count × markers` distances `‖rᵢ − (R r0ᵢ + t)‖` (NaN for missing markers).
-    pub residuals: Vec<f64>,
-    /// `count` frame outcomes.
-    pub status: Vec<FrameStatus>,
+/// The outcome of one frame, as the Python `status` strings [`STATUS_NAMES`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[repr(u8)]
+pub(crate) enum Status {
+    /// Fitted (for `method="paper"`: converged).
+    Valid = 0,
+    /// Fewer than three usable markers.
+    TooFewMarkers = 1,
+    /// The usable reference markers are (nearly) collinear.
+    Collinear = 2,
+    /// The cross-covariance does not determine a unique rotation.
+    Degenerate = 3,
+    /// `method="paper"`: the iteration limit came first (the last iterate is returned).
+    IterationLimit = 4,
+    /// `method="paper"`: the trust region shrank to nothing (the best iterate is returned).
+    Stalled = 5,
+    /// `method="paper"`: a QP subproblem failed (no result).
+    QpFailed = 6,
 }
 
-impl Fitted {
-    fn new(count: usize, markers: usize) -> Self {
-        Self {
-            rotations: Vec::with_capacity(9 * count),
-            translations: Vec::with_capacity(3 * count),
-            dual: Vec::with_capacity(9 * count),
-            rms: Vec::with_capacity(count),
-            residuals: Vec::with_capacity(markers * count),
-            status: Vec::with_capacity(count),
+/// The `status` strings, indexed by [`Status`].
+const STATUS_NAMES: [&str; 7] = [
+    "valid",
+    "too_few_markers",
+    "collinear",
+    "degenerate",
+    "iteration_limit",
+    "stalled",
+    "qp_failed",
+];
+
+/// The estimator named by `method=`.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Method {
+    /// `"closed-form"`: the core's weighted least squares (Horn/QCP with a Kabsch fallback).
+    ClosedForm,
+    /// `"paper"`: the paper's SQP on (A.8) (root package `dualeuler::sqp`).
+    Paper,
+}
+
+impl Method {
+    /// The method of a `method=` string.
+    ///
+    /// # Errors
+    /// `ValueError` naming the accepted methods.
+    pub(crate) fn parse(method: &str) -> PyResult<Self> {
+        match method {
+            "closed-form" => Ok(Self::ClosedForm),
+            "paper" => Ok(Self::Paper),
+            other => Err(PyValueError::new_err(format!(
+                "method must be \"closed-form\" or \"paper\", got {other:?}"
+            ))),
         }
     }
-
-    fn push(&mut self, rotation: &Matrix3<f64>, translation: &Vector3<f64>, rms: f64) {
-        let m = DualMatrix3::from_rotation_translation(rotation, translation);
-        write_rows(rotation, &mut self.rotations);
-        self.translations.extend(translation.iter());
-        write_rows(&m.dual, &mut self.dual);
-        self.rms.push(rms);
-    }
-}
-
-/// Marker coordinates as vectors.
-fn vectors(frames: &Frames) -> Vec<Vector3<f64>> {
-    frames
-        .data
-        .chunks_exact(3)
-        .map(Vector3::from_column_slice)
-        .collect()
 }
 
 /// The fit of one frame.
-///
-/// # Errors
-/// The core's [`CoreFitError`] for a reference or a frame that cannot be fitted.
-pub(crate) fn fit_single(
-    reference: &Frames,
-    current: &Frames,
-    weights: Option<&Frames>,
-    options: &FitOptions,
-) -> Result<Fitted, CoreFitError> {
-    let r0 = vectors(reference);
-    let r = vectors(current);
-    let fitter = FitReference::new(&r0, weights.map(|w| w.data.as_slice()), options)?;
-    let mut out = Fitted::new(1, r0.len());
-    out.residuals.resize(r0.len(), 0.0);
-    let report = fitter.fit(&r, Some(&mut out.residuals))?;
-    out.push(report.rotation.matrix(), &report.translation, report.rms);
-    out.status.push(FrameStatus::Valid);
-    Ok(out)
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub(crate) struct FrameFit {
+    /// `R`.
+    pub rotation: Matrix3<f64>,
+    /// `t`: `r ≈ R r0 + t`.
+    pub translation: Vector3<f64>,
+    /// Weighted RMS residual.
+    pub rms: f64,
+    /// `method="paper"`: QP subproblems solved (0 for the closed form).
+    pub iterations: usize,
+    /// `method="paper"`: `max |c(x)|` of the constraints (0 for the closed form).
+    pub constraint_violation: f64,
+    /// [`Status::Valid`], [`Status::IterationLimit`] or [`Status::Stalled`].
+    pub status: Status,
 }
 
-/// The fit of every frame of `current` against `reference`; frames that cannot be fitted are
-/// flagged in [`Fitted::status`].
-///
-/// # Errors
-/// The core's [`CoreFitError`] for a reference that cannot be fitted.
-pub(crate) fn fit_frames(
-    reference: &Frames,
-    current: &Frames,
-    weights: Option<&Frames>,
-    options: &FitOptions,
-) -> Result<Fitted, CoreFitError> {
-    let r0 = vectors(reference);
-    let r = vectors(current);
-    let fitter = FitReference::new(&r0, weights.map(|w| w.data.as_slice()), options)?;
-    let n = current.count;
-    let mut rotations = vec![Matrix3::zeros(); n];
-    let mut translations = vec![Vector3::zeros(); n];
-    let mut rms = vec![0.0; n];
-    let mut status = vec![FrameStatus::Valid; n];
-    let mut out = Fitted::new(n, r0.len());
-    out.residuals.resize(n * r0.len(), 0.0);
-    fitter.fit_batch(
-        &r,
-        BatchOutput {
-            rotations: &mut rotations,
-            translations: &mut translations,
-            rms: &mut rms,
-            status: &mut status,
-            residuals: Some(&mut out.residuals),
-        },
-    )?;
-    for k in 0..n {
-        out.push(&rotations[k], &translations[k], rms[k]);
-    }
-    out.status = status;
-    Ok(out)
+/// Why one frame has no fit.
+#[derive(Clone, PartialEq, Debug)]
+pub(crate) enum FrameFailure {
+    /// Flagged in the outputs (a single frame raises `FitError` with the message).
+    Flagged(Status, String),
+    /// Raised for the whole call (an infinite coordinate).
+    Fatal(CoreFitError),
 }
 
-/// The Python name of a frame outcome.
-const fn status_name(status: FrameStatus) -> &'static str {
-    match status {
-        FrameStatus::Valid => "valid",
-        FrameStatus::TooFewMarkers => "too_few_markers",
-        FrameStatus::Collinear => "collinear",
-        FrameStatus::Degenerate => "degenerate",
+/// One frame's estimator, set up once per call.
+#[derive(Debug)]
+pub(crate) enum Fitter<'a> {
+    /// The closed form, with the reference work done once.
+    ClosedForm(FitReference<'a, f64>),
+    /// The paper's SQP (it validates the markers by the closed form's rules first).
+    Paper {
+        /// The reference markers.
+        reference: &'a [Vector3<f64>],
+        /// The SQP settings.
+        options: SqpOptions,
+    },
+}
+
+impl<'a> Fitter<'a> {
+    /// The fitter of `method` for `reference`.
+    ///
+    /// # Errors
+    /// The core's reference and weight errors; `ValueError` for weights with the paper's
+    /// method (its objective (A.8) has no weights).
+    pub(crate) fn new(
+        method: Method,
+        reference: &'a [Vector3<f64>],
+        weights: Option<&'a [f64]>,
+        options: &FitOptions,
+    ) -> PyResult<Self> {
+        let closed = FitReference::new(reference, weights, options).map_err(|e| fit_error(&e))?;
+        match method {
+            Method::ClosedForm => Ok(Self::ClosedForm(closed)),
+            Method::Paper if weights.is_some() => Err(PyValueError::new_err(
+                "weights are not supported by method=\"paper\" (the paper's objective is unweighted)",
+            )),
+            Method::Paper => Ok(Self::Paper {
+                reference,
+                options: SqpOptions {
+                    fit: *options,
+                    ..SqpOptions::default()
+                },
+            }),
+        }
     }
+
+    /// Fits one frame; `residuals` (one per marker) receives `‖rᵢ − (R r0ᵢ + t)‖`, NaN for
+    /// missing markers and frames without a fit.
+    pub(crate) fn fit(
+        &self,
+        frame: &[Vector3<f64>],
+        residuals: Option<&mut [f64]>,
+    ) -> Result<FrameFit, FrameFailure> {
+        match self {
+            Self::ClosedForm(fitter) => match fitter.fit(frame, residuals) {
+                Ok(report) => Ok(FrameFit {
+                    rotation: *report.rotation.matrix(),
+                    translation: report.translation,
+                    rms: report.rms,
+                    iterations: 0,
+                    constraint_violation: 0.0,
+                    status: Status::Valid,
+                }),
+                Err(e) => Err(failure(&e)),
+            },
+            Self::Paper { reference, options } => {
+                let flagged = |status, message, residuals: Option<&mut [f64]>| {
+                    if let Some(r) = residuals {
+                        r.fill(f64::NAN);
+                    }
+                    Err(FrameFailure::Flagged(status, message))
+                };
+                let report = match fit_paper(reference, frame, options) {
+                    Ok(report) => report,
+                    Err(SqpError::Fit(e)) => {
+                        if let Some(r) = residuals {
+                            r.fill(f64::NAN);
+                        }
+                        return Err(failure(&e));
+                    }
+                    Err(e) => return flagged(Status::QpFailed, e.to_string(), residuals),
+                };
+                let status = match report.status {
+                    SqpStatus::Converged => Status::Valid,
+                    SqpStatus::IterationLimit => Status::IterationLimit,
+                    SqpStatus::Stalled => Status::Stalled,
+                    SqpStatus::Subproblem(why) => {
+                        return flagged(
+                            Status::QpFailed,
+                            format!("a QP subproblem failed: {why:?}"),
+                            residuals,
+                        );
+                    }
+                };
+                let (rotation, translation) = (report.rotation(), report.translation());
+                Ok(FrameFit {
+                    rotation,
+                    translation,
+                    rms: residuals_of(reference, frame, &rotation, &translation, residuals),
+                    iterations: report.iterations,
+                    constraint_violation: report.constraint_violation,
+                    status,
+                })
+            }
+        }
+    }
+}
+
+/// The residual distances of a given fit (the core computes them only for its closed form):
+/// `‖rᵢ − (R r0ᵢ + t)‖` into `out` (NaN for missing markers), and their RMS over the markers
+/// present in both clouds.
+fn residuals_of(
+    reference: &[Vector3<f64>],
+    frame: &[Vector3<f64>],
+    rotation: &Matrix3<f64>,
+    translation: &Vector3<f64>,
+    out: Option<&mut [f64]>,
+) -> f64 {
+    let (mut sum, mut used) = (0.0, 0.0);
+    let mut out = out;
+    for (i, (r0, r)) in reference.iter().zip(frame).enumerate() {
+        let e = (r - (rotation * r0 + translation)).norm();
+        if let Some(out) = out.as_deref_mut() {
+            out[i] = e;
+        }
+        if e.is_finite() {
+            sum += e * e;
+            used += 1.0;
+        }
+    }
+    (sum / used).sqrt()
+}
+
+/// The [`FrameFailure`] of a core fit error.
+fn failure(error: &CoreFitError) -> FrameFailure {
+    let status = match error {
+        CoreFitError::TooFewMarkers { .. } => Status::TooFewMarkers,
+        CoreFitError::Collinear { .. } => Status::Collinear,
+        CoreFitError::Degenerate { .. } => Status::Degenerate,
+        _ => return FrameFailure::Fatal(*error),
+    };
+    FrameFailure::Flagged(status, error.to_string())
 }
 
 /// The Python exception of a core fit error.
-fn fit_error(error: &CoreFitError) -> PyErr {
+pub(crate) fn fit_error(error: &CoreFitError) -> PyErr {
     match error {
         CoreFitError::NotFinite { .. } => NonFiniteError::new_err(error.to_string()),
         CoreFitError::LengthMismatch { .. } => ShapeError::new_err(error.to_string()),
@@ -153,113 +259,302 @@ fn fit_error(error: &CoreFitError) -> PyErr {
     }
 }
 
-/// The closed-form fit of rigid motions to marker coordinates.
+/// The checked arguments of `fit` and `dual_euler_angles`: the reference (small, copied and
+/// checked), the markers (borrowed), the weights.
+#[derive(Debug)]
+pub(crate) struct FitArgs<'py> {
+    /// `(M, 3)` reference coordinates.
+    pub reference: Vec<Vector3<f64>>,
+    /// `(N, M, 3)` or `(M, 3)` current coordinates; NaN marks a missing marker (infinities
+    /// are reported by the core per frame).
+    pub markers: Borrowed<'py>,
+    /// `(M,)` weights.
+    pub weights: Option<Frames>,
+    /// `M`.
+    pub count: usize,
+    /// The fit options.
+    pub options: FitOptions,
+    /// The estimator.
+    pub method: Method,
+}
+
+impl<'py> FitArgs<'py> {
+    /// Converts and checks the arguments.
+    ///
+    /// # Errors
+    /// `ShapeError` (naming both shapes when the marker count disagrees), `TypeError`,
+    /// `NonFiniteError`, `ValueError` for the tolerance or the method.
+    pub(crate) fn new(
+        reference: &Bound<'py, PyAny>,
+        markers: &Bound<'py, PyAny>,
+        weights: Option<&Bound<'py, PyAny>>,
+        collinearity_tolerance: f64,
+        method: &str,
+    ) -> PyResult<Self> {
+        let method = Method::parse(method)?;
+        let reference_array = real_array(reference, "reference")?;
+        let count = match reference_array.shape() {
+            [m, 3] => *m,
+            dims => {
+                return Err(ShapeError::new_err(format!(
+                    "reference must have shape (M, 3), got {}",
+                    shape_text(dims)
+                )));
+            }
+        };
+        let shape = FrameShape::Markers(count);
+        let reference = frames_with(
+            &reference_array,
+            "reference",
+            shape,
+            Layout::Single,
+            Nan::Missing,
+        )?;
+        let markers_array = real_array(markers, "markers")?;
+        let dims = markers_array.shape();
+        let fits = matches!(dims, [m, 3] | [_, m, 3] if *m == count);
+        if !fits {
+            return Err(ShapeError::new_err(format!(
+                "markers must have shape (N, M, 3) with M == {count} to match reference, got {} \
+                 (or (M, 3) for a single frame)",
+                shape_text(dims)
+            )));
+        }
+        let markers = borrow_with(&markers_array, "markers", shape, Layout::Frames)?;
+        let weights = weights
+            .map(|w| {
+                frames_with(
+                    &real_array(w, "weights")?,
+                    "weights",
+                    FrameShape::PerMarker(count),
+                    Layout::Single,
+                    Nan::Rejected,
+                )
+            })
+            .transpose()?;
+        Ok(Self {
+            reference: reference
+                .data
+                .chunks_exact(3)
+                .map(Vector3::from_column_slice)
+                .collect(),
+            markers,
+            weights,
+            count,
+            options: FitOptions {
+                collinearity_tolerance: non_negative(
+                    collinearity_tolerance,
+                    "collinearity_tolerance",
+                )?,
+            },
+            method,
+        })
+    }
+
+    /// The frame fitter.
+    ///
+    /// # Errors
+    /// As [`Fitter::new`].
+    pub(crate) fn fitter(&self) -> PyResult<Fitter<'_>> {
+        Fitter::new(
+            self.method,
+            &self.reference,
+            self.weights.as_ref().map(|w| w.data.as_slice()),
+            &self.options,
+        )
+    }
+}
+
+/// The frames that could not be fitted in one call.
+#[derive(Clone, PartialEq, Debug, Default)]
+pub(crate) struct Failures {
+    /// How many, per [`Status`] code.
+    pub counts: [usize; 7],
+    /// The first one: its index and the core's reason.
+    pub first: Option<(usize, String)>,
+}
+
+impl Failures {
+    /// Records that frame `n` was flagged with `status`.
+    pub(crate) fn add(&mut self, n: usize, status: Status, message: String) {
+        self.counts[status as usize] += 1;
+        if self.first.is_none() {
+            self.first = Some((n, message));
+        }
+    }
+
+    /// The error of a single frame without a fit, or the one `FitWarning` of a batch.
+    ///
+    /// # Errors
+    /// `FitError` for a single frame; an exception raised by the warning filter.
+    pub(crate) fn report(&self, py: Python<'_>, frames: usize, batched: bool) -> PyResult<()> {
+        let Some((first, message)) = &self.first else {
+            return Ok(());
+        };
+        if !batched {
+            return Err(FitError::new_err(message.clone()));
+        }
+        let total: usize = self.counts.iter().sum();
+        let reasons: Vec<String> = STATUS_NAMES
+            .iter()
+            .zip(self.counts)
+            .filter(|&(_, c)| c > 0)
+            .map(|(name, c)| format!("{}: {c}", name.replace('_', " ")))
+            .collect();
+        let message = format!(
+            "{total} of {frames} frames could not be fitted ({}; first at frame {first}: \
+             {message}): their outputs are NaN; see .valid and .status",
+            reasons.join(", ")
+        );
+        let message =
+            CString::new(message).map_err(|err| PyValueError::new_err(err.to_string()))?;
+        PyErr::warn(py, &py.get_type::<FitWarning>(), &message, 1)
+    }
+}
+
+/// The `status` array of per-frame codes.
+///
+/// # Errors
+/// Only if numpy fails.
+fn status_array<'py>(codes: &Bound<'py, PyArrayDyn<u8>>) -> PyResult<Bound<'py, PyUntypedArray>> {
+    let py = codes.py();
+    let asarray = py.import("numpy")?.getattr("asarray")?;
+    let names = asarray.call1((PyList::new(py, STATUS_NAMES)?,))?;
+    Ok(asarray
+        .call1((names.get_item(codes)?,))?
+        .cast_into::<PyUntypedArray>()?)
+}
+
+/// The result of `fit`.
 ///
 /// Unpacks as ``R, t = fit(...)``. Pickles. Frames that could not be fitted (batch form only)
 /// have ``valid`` False, their reason in ``status`` and NaN in every other output.
 ///
 /// Attributes
 /// ----------
-/// rotations : ndarray, shape (N, 3, 3) or (3, 3)
+/// rotation : ndarray, shape (N, 3, 3) or (3, 3)
 ///     Fitted rotations ``R``.
-/// translations : ndarray, shape (N, 3) or (3,)
-///     Fitted translations ``t``: ``current ~ R reference + t``.
-/// dual : ndarray, shape (N, 3, 3) or (3, 3)
-///     Dual parts ``S = [t]x R`` of the dual transformation matrices ``R + eps S``.
+/// translation : ndarray, shape (N, 3) or (3,)
+///     Fitted translations ``t``: ``markers ~ R reference + t``.
+/// dual_matrix : tuple of ndarray
+///     ``(R, S)``: the dual transformation matrices ``R + eps S`` with ``S = [t]x R``.
 /// rms : ndarray, shape (N,) or ()
 ///     Weighted RMS residual over the markers used.
 /// residuals : ndarray, shape (N, M) or (M,)
 ///     Per-marker distances ``||r_i - (R r0_i + t)||``; NaN for missing markers.
 /// valid : ndarray of bool, shape (N,) or ()
-///     Whether the frame was fitted.
+///     Whether the frame has a fit.
 /// status : ndarray of str, shape (N,) or ()
-///     ``"valid"``, ``"too_few_markers"``, ``"collinear"`` or ``"degenerate"``.
+///     ``"valid"``, ``"too_few_markers"``, ``"collinear"``, ``"degenerate"``; with
+///     ``method="paper"`` also ``"iteration_limit"`` and ``"stalled"`` (valid, the last or
+///     best iterate) and ``"qp_failed"`` (not valid).
+/// iterations : ndarray of int64, shape (N,) or (), or None
+///     ``method="paper"``: QP subproblems solved per frame; None for the closed form.
+/// constraint_violation : ndarray, shape (N,) or (), or None
+///     ``method="paper"``: ``max |c(x)|`` of the paper's 12 constraints (A.8) at the result;
+///     None for the closed form.
 ///
 /// Examples
 /// --------
 /// >>> import numpy as np
 /// >>> import dualeuler
 /// >>> reference = np.array([[0.0, 0, 0], [30, 0, 0], [0, 30, 0], [0, 0, 30]])
-/// >>> current = np.stack([reference + [5.0, 0, 0], reference])
-/// >>> current[1, :2] = np.nan  # frame 1 misses two markers
+/// >>> markers = np.stack([reference + [5.0, 0, 0], reference])
+/// >>> markers[1, :2] = np.nan  # frame 1 misses two markers
 /// >>> import warnings
 /// >>> with warnings.catch_warnings():
 /// ...     warnings.simplefilter("ignore", dualeuler.FitWarning)
-/// ...     report = dualeuler.fit(reference, current)
+/// ...     report = dualeuler.fit(reference, markers)
 /// >>> report.status.tolist(), report.valid.tolist()
 /// (['valid', 'too_few_markers'], [True, False])
-/// >>> report.translations[0].round(12).tolist()
+/// >>> report.translation[0].round(12).tolist()
 /// [5.0, 0.0, 0.0]
 #[pyclass(frozen, module = "dualeuler._core")]
 #[derive(Debug)]
 pub(crate) struct FitReport {
-    rotations: Py<PyArrayDyn<f64>>,
-    translations: Py<PyArrayDyn<f64>>,
+    rotation: Py<PyArrayDyn<f64>>,
+    translation: Py<PyArrayDyn<f64>>,
     dual: Py<PyArrayDyn<f64>>,
     rms: Py<PyArrayDyn<f64>>,
     residuals: Py<PyArrayDyn<f64>>,
     valid: Py<PyArrayDyn<bool>>,
     status: Py<PyUntypedArray>,
+    iterations: Option<Py<PyArrayDyn<i64>>>,
+    constraint_violation: Option<Py<PyArrayDyn<f64>>>,
 }
 
 #[pymethods]
 impl FitReport {
     /// Builds a report from its arrays (used by pickle); the shapes must agree.
     #[new]
-    #[pyo3(signature = (rotations, translations, dual, rms, residuals, valid, status))]
+    #[pyo3(signature = (
+        rotation, translation, dual, rms, residuals, valid, status,
+        iterations = None, constraint_violation = None
+    ))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
-        rotations: Bound<'_, PyArrayDyn<f64>>,
-        translations: Bound<'_, PyArrayDyn<f64>>,
+        rotation: Bound<'_, PyArrayDyn<f64>>,
+        translation: Bound<'_, PyArrayDyn<f64>>,
         dual: Bound<'_, PyArrayDyn<f64>>,
         rms: Bound<'_, PyArrayDyn<f64>>,
         residuals: Bound<'_, PyArrayDyn<f64>>,
         valid: Bound<'_, PyArrayDyn<bool>>,
         status: Bound<'_, PyUntypedArray>,
+        iterations: Option<Bound<'_, PyArrayDyn<i64>>>,
+        constraint_violation: Option<Bound<'_, PyArrayDyn<f64>>>,
     ) -> PyResult<Self> {
         let lead = rms.shape().to_vec();
         let with = |tail: &[usize]| [lead.as_slice(), tail].concat();
         let consistent = lead.len() <= 1
-            && rotations.shape() == with(&[3, 3])
+            && rotation.shape() == with(&[3, 3])
             && dual.shape() == with(&[3, 3])
-            && translations.shape() == with(&[3])
+            && translation.shape() == with(&[3])
             && residuals.ndim() == lead.len() + 1
             && residuals.shape()[..lead.len()] == *lead
             && valid.shape() == lead.as_slice()
             && status.shape() == lead.as_slice()
-            && status.dtype().kind() == b'U';
+            && status.dtype().kind() == b'U'
+            && iterations
+                .as_ref()
+                .is_none_or(|a| a.shape() == lead.as_slice())
+            && constraint_violation
+                .as_ref()
+                .is_none_or(|a| a.shape() == lead.as_slice());
         if !consistent {
             return Err(ShapeError::new_err(
                 "FitReport arrays must have shapes (N, 3, 3), (N, 3), (N, 3, 3), (N,), (N, M), \
-                 (N,), (N,) (str) or the same without the frame axis",
+                 (N,), (N,) (str), optionally (N,), (N,), or the same without the frame axis",
             ));
         }
         Ok(Self {
-            rotations: rotations.unbind(),
-            translations: translations.unbind(),
+            rotation: rotation.unbind(),
+            translation: translation.unbind(),
             dual: dual.unbind(),
             rms: rms.unbind(),
             residuals: residuals.unbind(),
             valid: valid.unbind(),
             status: status.unbind(),
+            iterations: iterations.map(Bound::unbind),
+            constraint_violation: constraint_violation.map(Bound::unbind),
         })
     }
 
     /// Fitted rotations, shape (N, 3, 3) or (3, 3).
     #[getter]
-    fn rotations<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.rotations.bind(py).clone()
+    fn rotation<'py>(&self, py: Python<'py>) -> Array<'py> {
+        self.rotation.bind(py).clone()
     }
 
     /// Fitted translations, shape (N, 3) or (3,).
     #[getter]
-    fn translations<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.translations.bind(py).clone()
+    fn translation<'py>(&self, py: Python<'py>) -> Array<'py> {
+        self.translation.bind(py).clone()
     }
 
-    /// Dual parts ``[t]x R``, shape (N, 3, 3) or (3, 3).
+    /// The dual transformation matrices ``(R, S)``, ``S = [t]x R``.
     #[getter]
-    fn dual<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.dual.bind(py).clone()
+    fn dual_matrix<'py>(&self, py: Python<'py>) -> (Array<'py>, Array<'py>) {
+        (self.rotation(py), self.dual.bind(py).clone())
     }
 
     /// Weighted RMS residuals, shape (N,) or ().
@@ -274,7 +569,7 @@ impl FitReport {
         self.residuals.bind(py).clone()
     }
 
-    /// Whether each frame was fitted, shape (N,) or ().
+    /// Whether each frame has a fit, shape (N,) or ().
     #[getter]
     fn valid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
         self.valid.bind(py).clone()
@@ -286,21 +581,37 @@ impl FitReport {
         self.status.bind(py).clone()
     }
 
+    /// QP subproblems per frame (``method="paper"``), else None.
+    #[getter]
+    fn iterations<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<i64>>> {
+        self.iterations.as_ref().map(|a| a.bind(py).clone())
+    }
+
+    /// Constraint violation per frame (``method="paper"``), else None.
+    #[getter]
+    fn constraint_violation<'py>(&self, py: Python<'py>) -> Option<Array<'py>> {
+        self.constraint_violation
+            .as_ref()
+            .map(|a| a.bind(py).clone())
+    }
+
     fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.rotations(py), self.translations(py)])?.try_iter()
+        PyTuple::new(py, [self.rotation(py), self.translation(py)])?.try_iter()
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let this = slf.get();
         let args = (
-            this.rotations(py),
-            this.translations(py),
-            this.dual(py),
+            this.rotation(py),
+            this.translation(py),
+            this.dual.bind(py).clone(),
             this.rms(py),
             this.residuals(py),
             this.valid(py),
             this.status(py),
+            this.iterations(py),
+            this.constraint_violation(py),
         );
         (slf.get_type(), args).into_pyobject(py)
     }
@@ -316,22 +627,95 @@ impl FitReport {
     }
 }
 
-/// Fits rigid motions ``current ~ R reference + t`` to marker coordinates (closed form).
+/// Mutable views of the `FitReport` arrays under construction.
+#[derive(Debug)]
+struct FitOut<'a> {
+    rotation: &'a mut [f64],
+    translation: &'a mut [f64],
+    dual: &'a mut [f64],
+    rms: &'a mut [f64],
+    residuals: &'a mut [f64],
+    valid: &'a mut [bool],
+    codes: &'a mut [u8],
+    iterations: &'a mut [i64],
+    constraint_violation: &'a mut [f64],
+}
+
+/// Fits every frame of `markers` (`m` per frame) into `out`.
 ///
-/// Minimises ``sum_i w_i ||r_i - (R r0_i + t)||^2`` over proper rotations ``R`` and
-/// translations ``t`` (Horn's quaternion method with an SVD fallback and a reflection guard;
-/// conventions §7 ``closed-form``).
+/// # Errors
+/// The core's error for an infinite coordinate (its index is `frame · m + marker`).
+fn fit_frames(
+    fitter: &Fitter<'_>,
+    markers: &[Vector3<f64>],
+    m: usize,
+    out: &mut FitOut<'_>,
+) -> Result<Failures, (usize, CoreFitError)> {
+    let mut failures = Failures::default();
+    for (n, frame) in markers.chunks_exact(m).enumerate() {
+        let residuals = &mut out.residuals[n * m..(n + 1) * m];
+        match fitter.fit(frame, Some(residuals)) {
+            Ok(fit) => {
+                let dual = DualMatrix3::from_rotation_translation(&fit.rotation, &fit.translation);
+                put_rows(&fit.rotation, &mut out.rotation[9 * n..9 * n + 9]);
+                put_rows(&dual.dual, &mut out.dual[9 * n..9 * n + 9]);
+                out.translation[3 * n..3 * n + 3].copy_from_slice(fit.translation.as_slice());
+                out.rms[n] = fit.rms;
+                out.valid[n] = true;
+                out.codes[n] = fit.status as u8;
+                out.iterations[n] = i64::try_from(fit.iterations).unwrap_or(i64::MAX);
+                out.constraint_violation[n] = fit.constraint_violation;
+            }
+            Err(FrameFailure::Flagged(status, message)) => {
+                out.rotation[9 * n..9 * n + 9].fill(f64::NAN);
+                out.dual[9 * n..9 * n + 9].fill(f64::NAN);
+                out.translation[3 * n..3 * n + 3].fill(f64::NAN);
+                out.rms[n] = f64::NAN;
+                out.valid[n] = false;
+                out.codes[n] = status as u8;
+                out.constraint_violation[n] = f64::NAN;
+                failures.add(n, status, message);
+            }
+            Err(FrameFailure::Fatal(e)) => return Err((n, e)),
+        }
+    }
+    Ok(failures)
+}
+
+/// The exception of an infinite coordinate (or another input error) in frame `n`.
+pub(crate) fn frame_fit_error(n: usize, error: &CoreFitError, batched: bool) -> PyErr {
+    match error {
+        CoreFitError::NotFinite { .. } if batched => NonFiniteError::new_err(format!(
+            "markers contain infinity (frame {n}; NaN marks a missing marker)"
+        )),
+        CoreFitError::NotFinite { .. } => NonFiniteError::new_err(
+            "markers contain infinity (NaN marks a missing marker)".to_owned(),
+        ),
+        other => fit_error(other),
+    }
+}
+
+/// Fits rigid motions ``markers ~ R reference + t`` to marker coordinates.
+///
+/// ``method="closed-form"`` minimises ``sum_i w_i ||r_i - (R r0_i + t)||^2`` over proper
+/// rotations ``R`` and translations ``t`` (Horn's quaternion method with an SVD fallback and a
+/// reflection guard; conventions §7 ``closed-form``). ``method="paper"`` is the paper's
+/// estimator: the sequential quadratic programme on the dual transformation matrix with the
+/// twelve constraints (A.8), started from the closed form (unweighted; slower by orders of
+/// magnitude).
 ///
 /// Parameters
 /// ----------
 /// reference : array_like, shape (M, 3)
 ///     Reference coordinates ``r0_i`` of the ``M`` markers. NaN marks a marker without a
 ///     reference; it is left out of every frame.
-/// current : array_like, shape (N, M, 3) or (M, 3)
+/// markers : array_like, shape (N, M, 3) or (M, 3)
 ///     Current coordinates ``r_i``, frame after frame. NaN marks a missing marker; the frame is
-///     fitted from the others.
+///     fitted from the others. C-contiguous float64 input is read in place, not copied.
+/// method : {"closed-form", "paper"}, optional
+///     The estimator (default ``"closed-form"``).
 /// weights : array_like, shape (M,), optional
-///     Non-negative marker weights, not all zero (default all 1).
+///     Non-negative marker weights, not all zero (default all 1; closed form only).
 /// collinearity_tolerance : float, optional
 ///     Markers count as (nearly) collinear when ``sigma2 / sigma1`` of the centred weighted
 ///     reference cloud is below this (default ``DEFAULT_COLLINEARITY_TOLERANCE = 0.01``).
@@ -339,17 +723,20 @@ impl FitReport {
 /// Returns
 /// -------
 /// FitReport
-///     ``.rotations``, ``.translations``, ``.dual``, ``.rms``, ``.residuals``, ``.valid``,
-///     ``.status``; unpacks as ``R, t``.
+///     ``.rotation``, ``.translation``, ``.dual_matrix``, ``.rms``, ``.residuals``, ``.valid``,
+///     ``.status`` (and ``.iterations``, ``.constraint_violation`` for ``"paper"``); unpacks as
+///     ``R, t``.
 ///
 /// Raises
 /// ------
 /// FitError
 ///     If the reference has fewer than 3 usable markers or they are collinear, for negative or
-///     all-zero weights, and for a single frame (``current`` of shape (M, 3)) that cannot be
+///     all-zero weights, and for a single frame (``markers`` of shape (M, 3)) that cannot be
 ///     fitted (too few markers present, collinear, or degenerate).
 /// ShapeError, NonFiniteError, TypeError
 ///     For wrong shapes, infinities (or NaN weights), or a dtype that is not real.
+/// ValueError
+///     For an unknown ``method``, or weights with ``method="paper"``.
 ///
 /// Warns
 /// -----
@@ -362,132 +749,104 @@ impl FitReport {
 /// >>> import dualeuler
 /// >>> reference = np.array([[0.0, 0, 0], [30, 0, 0], [0, 30, 0], [0, 0, 30]])
 /// >>> R, t = dualeuler.compose("ZYX", [0.3, -0.2, 0.1], [1.0, 2.0, 3.0])
-/// >>> current = reference @ R.T + t
-/// >>> report = dualeuler.fit(reference, current)
-/// >>> np.allclose(report.rotations, R), np.allclose(report.translations, t)
+/// >>> markers = reference @ R.T + t
+/// >>> report = dualeuler.fit(reference, markers)
+/// >>> np.allclose(report.rotation, R), np.allclose(report.translation, t)
 /// (True, True)
 /// >>> bool(report.rms < 1e-12)
 /// True
+/// >>> paper = dualeuler.fit(reference, markers, method="paper")
+/// >>> np.allclose(paper.rotation, R), bool(paper.constraint_violation < 1e-12)
+/// (True, True)
 #[pyfunction(name = "fit")]
 #[pyo3(signature = (
-    reference, current, *, weights = None,
+    reference, markers, *, method = "closed-form", weights = None,
     collinearity_tolerance = DEFAULT_COLLINEARITY_TOLERANCE
 ))]
 pub(crate) fn fit_py<'py>(
     py: Python<'py>,
     reference: &Bound<'py, PyAny>,
-    current: &Bound<'py, PyAny>,
+    markers: &Bound<'py, PyAny>,
+    method: &str,
     weights: Option<&Bound<'py, PyAny>>,
     collinearity_tolerance: f64,
 ) -> PyResult<FitReport> {
-    let reference_array = real_array(reference, "reference")?;
-    let markers = match reference_array.shape() {
-        [m, 3] => *m,
-        dims => {
-            return Err(ShapeError::new_err(format!(
-                "reference must have shape (M, 3), got {}",
-                crate::convert::shape_text(dims)
-            )));
-        }
+    let args = FitArgs::new(reference, markers, weights, collinearity_tolerance, method)?;
+    let fitter = args.fitter()?;
+    let (count, batched, m) = (args.markers.count, args.markers.batched, args.count);
+    let rotation = output::<f64>(py, count, batched, &[3, 3]);
+    let translation = output::<f64>(py, count, batched, &[3]);
+    let dual = output::<f64>(py, count, batched, &[3, 3]);
+    let rms = output::<f64>(py, count, batched, &[]);
+    let residuals = output::<f64>(py, count, batched, &[m]);
+    let valid = output::<bool>(py, count, batched, &[]);
+    let codes = output::<u8>(py, count, batched, &[]);
+    let iterations = output::<i64>(py, count, batched, &[]);
+    let violation = output::<f64>(py, count, batched, &[]);
+    let markers = args.markers.vectors()?;
+    let failures = {
+        let (mut r, mut t, mut d) = (
+            rotation.readwrite(),
+            translation.readwrite(),
+            dual.readwrite(),
+        );
+        let (mut s, mut e) = (rms.readwrite(), residuals.readwrite());
+        let (mut v, mut c) = (valid.readwrite(), codes.readwrite());
+        let (mut i, mut x) = (iterations.readwrite(), violation.readwrite());
+        let mut out = FitOut {
+            rotation: r.as_slice_mut().map_err(not_contiguous)?,
+            translation: t.as_slice_mut().map_err(not_contiguous)?,
+            dual: d.as_slice_mut().map_err(not_contiguous)?,
+            rms: s.as_slice_mut().map_err(not_contiguous)?,
+            residuals: e.as_slice_mut().map_err(not_contiguous)?,
+            valid: v.as_slice_mut().map_err(not_contiguous)?,
+            codes: c.as_slice_mut().map_err(not_contiguous)?,
+            iterations: i.as_slice_mut().map_err(not_contiguous)?,
+            constraint_violation: x.as_slice_mut().map_err(not_contiguous)?,
+        };
+        py.detach(|| guarded(|| fit_frames(&fitter, markers, m, &mut out)))?
+            .map_err(|(n, e)| frame_fit_error(n, &e, batched))?
     };
-    let shape = FrameShape::Markers(markers);
-    let reference = frames_with(
-        &reference_array,
-        "reference",
-        shape,
-        Layout::Single,
-        Nan::Missing,
-    )?;
-    let current = frames_with(
-        &real_array(current, "current")?,
-        "current",
-        shape,
-        Layout::Frames,
-        Nan::Missing,
-    )?;
-    let weights = weights
-        .map(|w| {
-            frames_with(
-                &real_array(w, "weights")?,
-                "weights",
-                FrameShape::PerMarker(markers),
-                Layout::Single,
-                Nan::Rejected,
-            )
-        })
-        .transpose()?;
-    let options = FitOptions {
-        collinearity_tolerance: non_negative(collinearity_tolerance, "collinearity_tolerance")?,
-    };
-    let (count, batched) = (current.count, current.batched);
-    let fitted = py
-        .detach(|| {
-            guarded(|| {
-                if batched {
-                    fit_frames(&reference, &current, weights.as_ref(), &options)
-                } else {
-                    fit_single(&reference, &current, weights.as_ref(), &options)
-                }
-            })
-        })?
-        .map_err(|e| fit_error(&e))?;
-    ensure_valid_frames_finite(&fitted)?;
-    let invalid = fitted.status.iter().filter(|s| !s.is_valid()).count();
-    if invalid > 0 {
-        warn_invalid(py, &fitted.status, invalid)?;
-    }
-    let valid: Vec<bool> = fitted.status.iter().map(|s| s.is_valid()).collect();
-    let names: Vec<&str> = fitted.status.iter().map(|&s| status_name(s)).collect();
-    let numpy = py.import("numpy")?;
-    let mut status = numpy
-        .getattr("asarray")?
-        .call1((PyList::new(py, names)?,))?;
-    if !batched {
-        status = status.call_method1("reshape", (PyTuple::empty(py),))?;
-    }
-    let matrix = [3, 3];
+    ensure_finite_fits(&rotation, &translation, &valid)?;
+    failures.report(py, count, batched)?;
+    let paper = args.method == Method::Paper;
     FitReport::new(
-        to_array(py, fitted.rotations, count, batched, &matrix)?,
-        to_array(py, fitted.translations, count, batched, &[3])?,
-        to_array(py, fitted.dual, count, batched, &matrix)?,
-        to_array(py, fitted.rms, count, batched, &[])?,
-        to_array(py, fitted.residuals, count, batched, &[markers])?,
-        to_array(py, valid, count, batched, &[])?,
-        status.cast_into::<PyUntypedArray>()?,
+        rotation,
+        translation,
+        dual,
+        rms,
+        residuals,
+        valid,
+        status_array(&codes)?,
+        paper.then_some(iterations),
+        paper.then_some(violation),
     )
 }
 
 /// Valid frames must have finite outputs: an overflow (coordinates near `f64::MAX`) is an
 /// error, not a silent infinity. Invalid frames are NaN by design.
-fn ensure_valid_frames_finite(f: &Fitted) -> PyResult<()> {
+fn ensure_finite_fits(
+    rotation: &Array<'_>,
+    translation: &Array<'_>,
+    valid: &Bound<'_, PyArrayDyn<bool>>,
+) -> PyResult<()> {
+    let (r, t, v) = (
+        rotation.readonly(),
+        translation.readonly(),
+        valid.readonly(),
+    );
+    let (r, t, v) = (
+        r.as_slice().map_err(not_contiguous)?,
+        t.as_slice().map_err(not_contiguous)?,
+        v.as_slice().map_err(not_contiguous)?,
+    );
     let finite = |s: &[f64]| s.iter().all(|x| x.is_finite());
-    for (k, status) in f.status.iter().enumerate() {
-        if status.is_valid()
-            && !(finite(&f.rotations[9 * k..9 * k + 9])
-                && finite(&f.translations[3 * k..3 * k + 3])
-                && finite(&f.dual[9 * k..9 * k + 9])
-                && f.rms[k].is_finite())
-        {
+    for (k, &ok) in v.iter().enumerate() {
+        if ok && !(finite(&r[9 * k..9 * k + 9]) && finite(&t[3 * k..3 * k + 3])) {
             return Err(NonFiniteError::new_err(format!(
                 "the fit of frame {k} is not finite: the coordinates are too large (overflow)"
             )));
         }
     }
     Ok(())
-}
-
-/// Issues the one `FitWarning` of a `fit` call.
-fn warn_invalid(py: Python<'_>, status: &[FrameStatus], invalid: usize) -> PyResult<()> {
-    let count = |which: FrameStatus| status.iter().filter(|&&s| s == which).count();
-    let first = status.iter().position(|s| !s.is_valid()).unwrap_or(0);
-    let message = format!(
-        "{invalid} of {} frames could not be fitted (too few markers: {}, collinear: {}, \
-         degenerate: {}; first at frame {first}): their outputs are NaN; see .valid and .status",
-        status.len(),
-        count(FrameStatus::TooFewMarkers),
-        count(FrameStatus::Collinear),
-        count(FrameStatus::Degenerate),
-    );
-    let message = CString::new(message).map_err(|err| PyValueError::new_err(err.to_string()))?;
-    PyErr::warn(py, &py.get_type::<FitWarning>(), &message, 1)
 }

@@ -9,8 +9,11 @@ use pyo3::prelude::*;
 mod convert;
 mod dual;
 mod error;
+mod extraction;
 mod fit;
+mod fob;
 mod kinematics;
+mod pipeline;
 
 /// Dual Euler angles (Ying & Kim, J. Biomech. 35 (2002)): the compiled core of ``dualeuler``.
 #[pymodule]
@@ -20,11 +23,15 @@ mod _core {
     #[pymodule_export]
     use crate::dual::PyDual;
     #[pymodule_export]
+    use crate::extraction::{Extraction, extract_py};
+    #[pymodule_export]
     use crate::fit::{FitReport, fit_py};
     #[pymodule_export]
-    use crate::kinematics::{
-        Extraction, compose_py, dual_matrix_py, extract_py, rigid_motion_py, screw_axis_py,
-    };
+    use crate::fob::{PyEmulator, PyFlock, Records, decode_py, read_capture_py};
+    #[pymodule_export]
+    use crate::kinematics::{compose_py, dual_matrix_py, rigid_motion_py, screw_axis_py};
+    #[pymodule_export]
+    use crate::pipeline::dual_euler_angles_py;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -50,6 +57,7 @@ mod _core {
         m.add("FitError", py.get_type::<FitError>())?;
         m.add("GimbalLockWarning", py.get_type::<GimbalLockWarning>())?;
         m.add("FitWarning", py.get_type::<FitWarning>())?;
+        m.add("FlockError", py.get_type::<crate::fob::FlockError>())?;
         m.add(
             "DEFAULT_COLLINEARITY_TOLERANCE",
             dualeuler_core::DEFAULT_COLLINEARITY_TOLERANCE,

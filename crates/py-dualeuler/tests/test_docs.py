@@ -10,9 +10,11 @@ import pytest
 
 import dualeuler
 import dualeuler._core
+import dualeuler.fob
 
 FINDER = doctest.DocTestFinder(exclude_empty=True)
-TESTS = [t for m in (dualeuler._core, dualeuler) for t in FINDER.find(m) if t.examples]
+MODULES = (dualeuler._core, dualeuler, dualeuler.fob)
+TESTS = [t for m in MODULES for t in FINDER.find(m) if t.examples]
 
 
 def test_public_items_have_examples() -> None:
@@ -23,6 +25,13 @@ def test_public_items_have_examples() -> None:
         "Extraction",
         "fit",
         "FitReport",
+        "dual_euler_angles",
+        "Records",
+        "fob_decode",
+        "fob_read_capture",
+        "Flock",
+        "Emulator",
+        "fob",
         "dual_matrix",
         "rigid_motion",
         "screw_axis",

@@ -95,8 +95,9 @@ def test_result_unpacks_and_pickles(rng: np.random.Generator) -> None:
     back = pickle.loads(pickle.dumps(result))
     assert isinstance(back, dualeuler.Extraction)
     assert back.sequence == "YXZ"
-    for name in ["angles", "translations", "conditioning", "locked", "unrepresented"]:
+    for name in ["angles", "translations", "conditioning", "locked", "unrepresented", "valid"]:
         np.testing.assert_array_equal(getattr(back, name), getattr(result, name))
+    assert result.valid.all() and result.valid.shape == (4,)
     assert repr(result) == "Extraction(sequence='YXZ', frames=4, locked=0)"
 
 
@@ -104,6 +105,11 @@ def test_result_constructor_checks_shapes() -> None:
     z3, z = np.zeros((2, 3)), np.zeros(2)
     ok = dualeuler.Extraction("ZYX", z3, z3, z, np.zeros(2, bool), z3)
     assert repr(ok) == "Extraction(sequence='ZYX', frames=2, locked=0)"
+    assert ok.valid.tolist() == [True, True]
+    flagged = dualeuler.Extraction("ZYX", z3, z3, z, np.zeros(2, bool), z3, np.array([True, False]))
+    assert flagged.valid.tolist() == [True, False]
+    with pytest.raises(dualeuler.ShapeError):
+        dualeuler.Extraction("ZYX", z3, z3, z, np.zeros(2, bool), z3, np.zeros(3, bool))
     with pytest.raises(dualeuler.ShapeError):
         dualeuler.Extraction("ZYX", z3, z3, np.zeros(3), np.zeros(2, bool), z3)
     with pytest.raises(dualeuler.SequenceError):

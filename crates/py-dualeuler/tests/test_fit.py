@@ -41,17 +41,17 @@ def test_noise_free_motions_are_recovered(rng: np.random.Generator) -> None:
     reference = markers(rng, 6)
     R, t = random_rotations(rng, 50), rng.uniform(-100, 100, size=(50, 3))
     report = dualeuler.fit(reference, moved(reference, R, t))
-    np.testing.assert_allclose(report.rotations, R, atol=1e-12)
-    np.testing.assert_allclose(report.translations, t, atol=1e-10)
+    np.testing.assert_allclose(report.rotation, R, atol=1e-12)
+    np.testing.assert_allclose(report.translation, t, atol=1e-10)
     np.testing.assert_allclose(report.rms, 0.0, atol=1e-10)
     np.testing.assert_allclose(report.residuals, 0.0, atol=1e-10)
     assert report.residuals.shape == (50, 6)
     assert report.valid.all() and (report.status == "valid").all()
     _, S = dualeuler.dual_matrix(R, t)
-    np.testing.assert_allclose(report.dual, S, atol=1e-9)
+    np.testing.assert_allclose(report.dual_matrix[1], S, atol=1e-9)
     R2, t2 = report  # unpacks
-    np.testing.assert_array_equal(R2, report.rotations)
-    np.testing.assert_array_equal(t2, report.translations)
+    np.testing.assert_array_equal(R2, report.rotation)
+    np.testing.assert_array_equal(t2, report.translation)
 
 
 def test_noisy_fit_matches_independent_kabsch(rng: np.random.Generator) -> None:
@@ -61,8 +61,8 @@ def test_noisy_fit_matches_independent_kabsch(rng: np.random.Generator) -> None:
     report = dualeuler.fit(reference, current)
     for n in range(30):
         R_ref, t_ref = kabsch(reference, current[n])
-        np.testing.assert_allclose(report.rotations[n], R_ref, atol=1e-9)
-        np.testing.assert_allclose(report.translations[n], t_ref, atol=1e-9)
+        np.testing.assert_allclose(report.rotation[n], R_ref, atol=1e-9)
+        np.testing.assert_allclose(report.translation[n], t_ref, atol=1e-9)
         e = current[n] - (reference @ R_ref.T + t_ref)
         np.testing.assert_allclose(report.residuals[n], np.linalg.norm(e, axis=1), atol=1e-9)
         np.testing.assert_allclose(report.rms[n], np.sqrt((e**2).sum(1).mean()), atol=1e-9)
@@ -76,28 +76,28 @@ def test_weights(rng: np.random.Generator) -> None:
     report = dualeuler.fit(reference, current, weights=w)
     for n in range(10):
         R_ref, t_ref = kabsch(reference, current[n], w)
-        np.testing.assert_allclose(report.rotations[n], R_ref, atol=1e-9)
-        np.testing.assert_allclose(report.translations[n], t_ref, atol=1e-9)
+        np.testing.assert_allclose(report.rotation[n], R_ref, atol=1e-9)
+        np.testing.assert_allclose(report.translation[n], t_ref, atol=1e-9)
     # a marker of weight zero does not influence the fit
     w0 = np.array([1.0, 1.0, 1.0, 1.0, 0.0])
     shaken = current.copy()
     shaken[:, 4] += 50.0
     a = dualeuler.fit(reference, current, weights=w0)
     b = dualeuler.fit(reference, shaken, weights=w0)
-    np.testing.assert_allclose(a.rotations, b.rotations, atol=1e-12)
-    np.testing.assert_allclose(a.translations, b.translations, atol=1e-10)
+    np.testing.assert_allclose(a.rotation, b.rotation, atol=1e-12)
+    np.testing.assert_allclose(a.translation, b.translation, atol=1e-10)
 
 
 def test_single_frame_is_squeezed(rng: np.random.Generator) -> None:
     reference = markers(rng, 4)
     R, t = random_rotations(rng, 1), rng.normal(size=(1, 3))
     report = dualeuler.fit(reference, moved(reference, R, t)[0])
-    assert report.rotations.shape == (3, 3) and report.dual.shape == (3, 3)
-    assert report.translations.shape == (3,)
+    assert report.rotation.shape == (3, 3) and report.dual_matrix[1].shape == (3, 3)
+    assert report.translation.shape == (3,)
     assert report.rms.shape == () and report.valid.shape == () and report.status.shape == ()
     assert report.residuals.shape == (4,)
     assert bool(report.valid) and str(report.status) == "valid"
-    np.testing.assert_allclose(report.rotations, R[0], atol=1e-12)
+    np.testing.assert_allclose(report.rotation, R[0], atol=1e-12)
     assert repr(report) == "FitReport(single frame)"
 
 
@@ -105,9 +105,9 @@ def test_reflection_guard(rng: np.random.Generator) -> None:
     reference = markers(rng, 6)
     mirrored = reference * [1.0, 1.0, -1.0]
     report = dualeuler.fit(reference, mirrored)
-    assert np.linalg.det(report.rotations) == pytest.approx(1.0)
+    assert np.linalg.det(report.rotation) == pytest.approx(1.0)
     R_ref, _ = kabsch(reference, mirrored)
-    np.testing.assert_allclose(report.rotations, R_ref, atol=1e-9)
+    np.testing.assert_allclose(report.rotation, R_ref, atol=1e-9)
 
 
 def test_missing_markers_and_invalid_frames(rng: np.random.Generator) -> None:
@@ -133,9 +133,9 @@ def test_missing_markers_and_invalid_frames(rng: np.random.Generator) -> None:
     assert report.status.tolist() == ["valid", "valid", "too_few_markers", "valid", "collinear"]
     np.testing.assert_array_equal(report.valid, [True, True, False, True, False])
     good = report.valid
-    np.testing.assert_allclose(report.rotations[good], R[good], atol=1e-12)
-    np.testing.assert_allclose(report.translations[good], t[good], atol=1e-10)
-    assert np.isnan(report.rotations[~good]).all() and np.isnan(report.rms[~good]).all()
+    np.testing.assert_allclose(report.rotation[good], R[good], atol=1e-12)
+    np.testing.assert_allclose(report.translation[good], t[good], atol=1e-10)
+    assert np.isnan(report.rotation[~good]).all() and np.isnan(report.rms[~good]).all()
     assert np.isnan(report.residuals[~good]).all()
     assert np.isnan(report.residuals[1, 2]) and np.isfinite(report.residuals[1, [0, 1, 3, 4]]).all()
     assert repr(report) == "FitReport(frames=5, valid=3)"
@@ -183,7 +183,8 @@ def test_bad_inputs(rng: np.random.Generator) -> None:
     with pytest.raises(dualeuler.ShapeError, match=r"^reference must have shape \(M, 3\), got \(2, 4, 3\)$"):
         dualeuler.fit(np.stack([reference] * 2), reference)
     with pytest.raises(
-        dualeuler.ShapeError, match=r"^current must have shape \(N, 4, 3\) or \(4, 3\), got \(5, 3\)$"
+        dualeuler.ShapeError,
+        match=r"^markers must have shape \(N, M, 3\) with M == 4 to match reference, got \(5, 3\)",
     ):
         dualeuler.fit(reference, np.zeros((5, 3)))
     with pytest.raises(dualeuler.ShapeError, match="at least one frame"):
@@ -196,7 +197,7 @@ def test_bad_inputs(rng: np.random.Generator) -> None:
     inf[1, 1] = np.inf
     with pytest.raises(dualeuler.NonFiniteError, match="infinity"):
         dualeuler.fit(reference, inf)
-    with pytest.raises(dualeuler.NonFiniteError, match=r"current contains infinity.*\(frame 1\)"):
+    with pytest.raises(dualeuler.NonFiniteError, match=r"markers contain infinity.*\(frame 1"):
         dualeuler.fit(reference, np.stack([reference, inf]))
     with pytest.raises(dualeuler.NonFiniteError):
         dualeuler.fit(inf, reference)
@@ -218,11 +219,17 @@ def test_pickle(rng: np.random.Generator) -> None:
     report = dualeuler.fit(reference, current)
     back = pickle.loads(pickle.dumps(report))
     assert isinstance(back, dualeuler.FitReport)
-    for name in ["rotations", "translations", "dual", "rms", "residuals", "valid", "status"]:
+    for name in ["rotation", "translation", "rms", "residuals", "valid", "status"]:
         np.testing.assert_array_equal(getattr(back, name), getattr(report, name))
+    np.testing.assert_array_equal(back.dual_matrix[1], report.dual_matrix[1])
+    assert back.iterations is None and back.constraint_violation is None
+    paper = dualeuler.fit(reference, current, method="paper")
+    again = pickle.loads(pickle.dumps(paper))
+    assert again.iterations is not None and paper.iterations is not None
+    np.testing.assert_array_equal(again.iterations, paper.iterations)
     with pytest.raises(dualeuler.ShapeError):
         dualeuler.FitReport(
-            report.rotations, report.translations, report.dual, report.rms[:1],
+            report.rotation, report.translation, report.dual_matrix[1], report.rms[:1],
             report.residuals, report.valid, report.status,
         )
 
@@ -256,10 +263,10 @@ def test_shapes(m: int, n: int | None, seed: int) -> None:
         warnings.simplefilter("ignore", dualeuler.FitWarning)
         report = dualeuler.fit(reference, current)
     lead = () if n is None else (n,)
-    assert report.rotations.shape == report.dual.shape == (*lead, 3, 3)
-    assert report.translations.shape == (*lead, 3)
+    assert report.rotation.shape == report.dual_matrix[1].shape == (*lead, 3, 3)
+    assert report.translation.shape == (*lead, 3)
     assert report.rms.shape == report.valid.shape == report.status.shape == lead
     assert report.residuals.shape == (*lead, m)
     assert report.valid.all()
-    np.testing.assert_allclose(report.rotations.reshape(-1, 3, 3), R, atol=1e-9)
-    np.testing.assert_allclose(report.translations.reshape(-1, 3), t, atol=1e-9)
+    np.testing.assert_allclose(report.rotation.reshape(-1, 3, 3), R, atol=1e-9)
+    np.testing.assert_allclose(report.translation.reshape(-1, 3), t, atol=1e-9)

@@ -39,9 +39,9 @@ def test_concurrent_fit(rng: np.random.Generator) -> None:
     reference = rng.uniform(-30, 30, size=(5, 3))
     R = random_rotations(rng, 5_000)
     current = np.einsum("nij,mj->nmi", R, reference)
-    expected = dualeuler.fit(reference, current).rotations
+    expected = dualeuler.fit(reference, current).rotation
     with ThreadPoolExecutor(max_workers=4) as pool:
-        results = list(pool.map(lambda _: dualeuler.fit(reference, current).rotations, range(6)))
+        results = list(pool.map(lambda _: dualeuler.fit(reference, current).rotation, range(6)))
     for rotations in results:
         np.testing.assert_array_equal(rotations, expected)
 

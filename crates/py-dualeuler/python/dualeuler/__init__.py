@@ -13,6 +13,15 @@ frame axis and comes back without it.
 >>> result = dualeuler.extract("ZYX", R, t)
 >>> np.allclose(result.translations, [1.0, 2.0, 3.0])
 True
+
+The measurement chain from marker coordinates (``fit`` then ``extract`` in one pass):
+
+>>> reference = np.array([[0.0, 0, 0], [30, 0, 0], [0, 30, 0], [0, 0, 30]])
+>>> angles, translations = dualeuler.dual_euler_angles(reference, reference @ R.T + t, "ZYX")
+>>> np.allclose(angles, [0.3, -0.2, 0.1]), np.allclose(translations, [1.0, 2.0, 3.0])
+(True, True)
+
+The Flock of Birds tracker (live, emulated or captured) is ``dualeuler.fob``.
 """
 
 from dualeuler._core import (
@@ -32,12 +41,14 @@ from dualeuler._core import (
     ShapeError,
     __version__,
     compose,
+    dual_euler_angles,
     dual_matrix,
     extract,
     fit,
     rigid_motion,
     screw_axis,
 )
+from dualeuler import fob
 
 __all__ = [
     "DEFAULT_COLLINEARITY_TOLERANCE",
@@ -56,9 +67,11 @@ __all__ = [
     "ShapeError",
     "__version__",
     "compose",
+    "dual_euler_angles",
     "dual_matrix",
     "extract",
     "fit",
+    "fob",
     "rigid_motion",
     "screw_axis",
 ]

@@ -1,13 +1,21 @@
 """Type stubs of the compiled module ``dualeuler._core`` (hand-written, checked by stubtest)."""
 
-from collections.abc import Iterator
-from typing import Any, final
+import os
+from collections.abc import Iterator, Sequence
+from typing import Any, Literal, final
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = [
     "Dual",
+    "dual_euler_angles",
+    "FlockError",
+    "Records",
+    "Flock",
+    "Emulator",
+    "fob_decode",
+    "fob_read_capture",
     "Extraction",
     "FitReport",
     "fit",
@@ -38,6 +46,10 @@ DEFAULT_COLLINEARITY_TOLERANCE: float
 _Floats = npt.NDArray[np.float64]
 _Bools = npt.NDArray[np.bool_]
 _Strs = npt.NDArray[np.str_]
+_Ints = npt.NDArray[np.int64]
+_U8 = npt.NDArray[np.uint8]
+_I16 = npt.NDArray[np.int16]
+_Method = Literal["closed-form", "paper"]
 # Anything numpy.asarray turns into a real (integer or floating) array.
 _ArrayLike = npt.ArrayLike
 
@@ -49,6 +61,7 @@ class RotationError(DualEulerError): ...
 class FitError(DualEulerError): ...
 class GimbalLockWarning(UserWarning): ...
 class FitWarning(UserWarning): ...
+class FlockError(OSError): ...
 
 _Operand = Dual | float
 
@@ -104,6 +117,7 @@ class Extraction:
         conditioning: _Floats,
         locked: _Bools,
         unrepresented: _Floats,
+        valid: _Bools | None = None,
     ) -> Extraction: ...
     @property
     def sequence(self) -> str: ...
@@ -117,6 +131,8 @@ class Extraction:
     def locked(self) -> _Bools: ...
     @property
     def unrepresented(self) -> _Floats: ...
+    @property
+    def valid(self) -> _Bools: ...
     def __iter__(self) -> Iterator[_Floats]: ...
     def __reduce__(self) -> tuple[type[Extraction], tuple[Any, ...]]: ...
 
@@ -124,20 +140,22 @@ class Extraction:
 class FitReport:
     def __new__(
         cls,
-        rotations: _Floats,
-        translations: _Floats,
+        rotation: _Floats,
+        translation: _Floats,
         dual: _Floats,
         rms: _Floats,
         residuals: _Floats,
         valid: _Bools,
         status: _Strs,
+        iterations: _Ints | None = None,
+        constraint_violation: _Floats | None = None,
     ) -> FitReport: ...
     @property
-    def rotations(self) -> _Floats: ...
+    def rotation(self) -> _Floats: ...
     @property
-    def translations(self) -> _Floats: ...
+    def translation(self) -> _Floats: ...
     @property
-    def dual(self) -> _Floats: ...
+    def dual_matrix(self) -> tuple[_Floats, _Floats]: ...
     @property
     def rms(self) -> _Floats: ...
     @property
@@ -146,16 +164,116 @@ class FitReport:
     def valid(self) -> _Bools: ...
     @property
     def status(self) -> _Strs: ...
+    @property
+    def iterations(self) -> _Ints | None: ...
+    @property
+    def constraint_violation(self) -> _Floats | None: ...
     def __iter__(self) -> Iterator[_Floats]: ...
     def __reduce__(self) -> tuple[type[FitReport], tuple[Any, ...]]: ...
 
 def fit(
     reference: _ArrayLike,
-    current: _ArrayLike,
+    markers: _ArrayLike,
     *,
+    method: _Method = "closed-form",
     weights: _ArrayLike | None = None,
     collinearity_tolerance: float = ...,
 ) -> FitReport: ...
+def dual_euler_angles(
+    reference: _ArrayLike,
+    markers: _ArrayLike,
+    seq: str = "ZYX",
+    *,
+    method: _Method = "closed-form",
+    degrees: bool = False,
+    continuous: bool = True,
+    weights: _ArrayLike | None = None,
+    collinearity_tolerance: float = ...,
+    lock_threshold: float = ...,
+) -> Extraction: ...
+
+_Format = Literal[
+    "position",
+    "angles",
+    "matrix",
+    "position/angles",
+    "position/matrix",
+    "quaternion",
+    "position/quaternion",
+]
+
+@final
+class Records:
+    @property
+    def format(self) -> str: ...
+    @property
+    def bird(self) -> _U8: ...
+    @property
+    def time(self) -> _Floats | None: ...
+    @property
+    def position(self) -> _Floats | None: ...
+    @property
+    def rotation(self) -> _Floats | None: ...
+    @property
+    def raw(self) -> _I16: ...
+    @property
+    def button(self) -> _U8 | None: ...
+    @property
+    def dropped_bytes(self) -> int: ...
+    @property
+    def decode_errors(self) -> int: ...
+    @property
+    def truncated(self) -> bool: ...
+    def __len__(self) -> int: ...
+
+def fob_decode(
+    data: bytes,
+    format: _Format,
+    *,
+    scale_inches: float = 36.0,
+    group: bool = False,
+    button: bool = False,
+    birds: Sequence[int] | None = None,
+) -> Records | dict[int, Records]: ...
+def fob_read_capture(path: str | os.PathLike[str]) -> Records | dict[int, Records]: ...
+@final
+class Flock:
+    def __new__(
+        cls,
+        port: str,
+        baudrate: int = 115200,
+        *,
+        birds: int = 0,
+        format: _Format = "position/quaternion",
+        timeout: float = 0.5,
+    ) -> Flock: ...
+    @property
+    def port(self) -> str: ...
+    def point(self) -> Records | dict[int, Records]: ...
+    def stream(self, n: int) -> Records | dict[int, Records]: ...
+    def __iter__(self) -> Flock: ...
+    def __next__(self) -> Records | dict[int, Records]: ...
+    def close(self) -> None: ...
+    def __enter__(self) -> Flock: ...
+    def __exit__(self, *_exc: object) -> bool: ...
+
+@final
+class Emulator:
+    def __new__(
+        cls,
+        birds: int = 3,
+        *,
+        noise: Literal["manual", "none"] = "manual",
+        seed: int = 1,
+        motion: str | os.PathLike[str] | None = None,
+        baudrate: int = 115200,
+    ) -> Emulator: ...
+    @property
+    def path(self) -> str: ...
+    def close(self) -> None: ...
+    def __enter__(self) -> Emulator: ...
+    def __exit__(self, *_exc: object) -> bool: ...
+
 def compose(
     seq: str,
     angles: _ArrayLike,

@@ -1,0 +1,157 @@
+"""Throughput of dualeuler.dual_euler_angles against numpy's batched SVD and a scipy loop.
+
+Not a timed test: run by hand, e.g. (from the repository root, with the wheel installed in
+the venv that scripts/test-python.sh builds)
+
+    $CARGO_TARGET_DIR/wheel-venv/bin/python crates/py-dualeuler/bench/bench_dual_euler_angles.py
+
+The same frames (10^6 by default, 4 markers, 0.1 mm noise) go through
+
+- ``dualeuler.dual_euler_angles(reference, markers, "ZYX")``: marker fit (closed form), the
+  three dual Euler angles (rotations and translations), conditioning and lock flags, with the
+  continuity option; one core;
+- numpy: the cross-covariances ``(N, 3, 3)`` by one batched matmul, ``np.linalg.svd`` on
+  them, the reflection guard, ``R`` and ``t`` (rotation fit only, no angles);
+- scipy: ``Rotation.align_vectors`` per frame (rotation fit only), timed on a subset and
+  scaled to frames per second;
+
+and, for ``extract``, the fitted ``(R, t)`` through ``dualeuler.extract`` against scipy's
+``Rotation.from_matrix(R).as_euler``. BLAS threads are pinned to one. Wall-clock figures on a
+shared machine are noisy: the median of several runs is shown, with the load average.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import statistics  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+
+import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
+from scipy.spatial.transform import Rotation  # noqa: E402
+
+import dualeuler  # noqa: E402
+
+Floats = npt.NDArray[np.float64]
+
+
+def median_seconds(f: Callable[[], object], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def numpy_svd_fit(reference: Floats, markers: Floats) -> tuple[Floats, Floats]:
+    """Kabsch by numpy's batched SVD: R maximising tr(R H), H = sum x y^T, with the guard."""
+    c0 = reference.mean(axis=0)
+    c = markers.mean(axis=1)
+    x = reference - c0
+    y = markers - c[:, None, :]
+    h = x.T @ y  # (N, 3, 3): sum_i x_i y_i^T
+    u, _, vt = np.linalg.svd(h)
+    v = vt.transpose(0, 2, 1)
+    ut = u.transpose(0, 2, 1)
+    d = np.sign(np.linalg.det(v @ ut))
+    v[:, :, 2] *= d[:, None]
+    r = v @ ut
+    t = c - r @ c0
+    return r, t
+
+
+def scipy_loop_fit(reference: Floats, markers: Floats) -> tuple[Floats, Floats]:
+    c0 = reference.mean(axis=0)
+    rs = np.empty((len(markers), 3, 3))
+    ts = np.empty((len(markers), 3))
+    for n, frame in enumerate(markers):
+        c = frame.mean(axis=0)
+        rotation, _ = Rotation.align_vectors(frame - c, reference - c0)
+        rs[n] = rotation.as_matrix()
+        ts[n] = c - rs[n] @ c0
+    return rs, ts
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--frames", type=int, default=1_000_000)
+    parser.add_argument("--scipy-frames", type=int, default=20_000)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--seq", default="ZYX")
+    args = parser.parse_args()
+    n, seq = args.frames, args.seq
+
+    rng = np.random.default_rng(2002)  # fixed seed: the same frames on every run
+    reference = np.array([[0.0, 0, 0], [30, 0, 0], [0, 30, 0], [10, 10, 25]])
+    rotation = Rotation.random(n, random_state=rng)
+    t_true = rng.uniform(-100.0, 100.0, size=(n, 3))
+    markers = reference @ rotation.as_matrix().transpose(0, 2, 1) + t_true[:, None, :]
+    markers += rng.normal(scale=0.1, size=markers.shape)
+    markers = np.ascontiguousarray(markers)
+
+    load_before = os.getloadavg()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dualeuler.GimbalLockWarning)
+        ours_s = median_seconds(
+            lambda: dualeuler.dual_euler_angles(reference, markers, seq), args.repeats
+        )
+        ours_nc_s = median_seconds(
+            lambda: dualeuler.dual_euler_angles(reference, markers, seq, continuous=False),
+            args.repeats,
+        )
+        numpy_s = median_seconds(lambda: numpy_svd_fit(reference, markers), args.repeats)
+        k = min(args.scipy_frames, n)
+        scipy_subset_s = median_seconds(
+            lambda: scipy_loop_fit(reference, markers[:k]), max(1, args.repeats // 2)
+        )
+        scipy_s = scipy_subset_s * n / k
+
+        r_np, t_np = numpy_svd_fit(reference, markers)
+        extract_s = median_seconds(lambda: dualeuler.extract(seq, r_np, t_np), args.repeats)
+        extract_cont_s = median_seconds(
+            lambda: dualeuler.extract(seq, r_np, t_np, continuous=True), args.repeats
+        )
+        scipy_euler_s = median_seconds(
+            lambda: Rotation.from_matrix(r_np).as_euler(seq), args.repeats
+        )
+        ours = dualeuler.dual_euler_angles(reference, markers, seq, continuous=False)
+    load_after = os.getloadavg()
+
+    # the rotation parts agree with numpy's SVD fit + scipy's as_euler (away from the lock)
+    theirs = Rotation.from_matrix(r_np).as_euler(seq)
+    diff = np.abs((ours.angles - theirs + np.pi) % (2 * np.pi) - np.pi).max()
+
+    print(f"frames: {n} x {len(reference)} markers, sequence {seq}, median of {args.repeats} runs")
+    rows = [
+        ("dualeuler.dual_euler_angles (continuous)", ours_s),
+        ("dualeuler.dual_euler_angles (continuous=False)", ours_nc_s),
+        ("numpy batched SVD fit (R, t only)", numpy_s),
+        (f"scipy align_vectors loop ({k} frames, scaled)", scipy_s),
+        ("dualeuler.extract(seq, R, t)", extract_s),
+        ("dualeuler.extract(..., continuous=True)", extract_cont_s),
+        ("scipy Rotation.from_matrix(R).as_euler(seq)", scipy_euler_s),
+    ]
+    for name, s in rows:
+        print(f"  {name:<50} {s * 1e3:10.1f} ms  {n / s / 1e6:8.3f} Mframes/s")
+    print(f"ratio numpy batched SVD / dual_euler_angles: {numpy_s / ours_s:7.1f}x")
+    print(f"ratio scipy loop / dual_euler_angles:        {scipy_s / ours_s:7.1f}x")
+    print(f"ratio scipy as_euler / extract:              {scipy_euler_s / extract_s:7.1f}x")
+    print(f"max |angle difference| to numpy SVD + scipy as_euler: {diff:.2e} rad")
+    print(
+        "load average (1, 5, 15 min) before: "
+        + " ".join(f"{x:.2f}" for x in load_before)
+        + ", after: "
+        + " ".join(f"{x:.2f}" for x in load_after)
+    )
+
+
+if __name__ == "__main__":
+    main()

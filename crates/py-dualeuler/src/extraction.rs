@@ -1,0 +1,617 @@
+//! `extract` and its result class `Extraction`, and the machinery that `dual_euler_angles`
+//! shares with it: results are written frame by frame straight into preallocated numpy arrays
+//! ([`ExtractionOut`]), with no intermediate buffers.
+//!
+//! Each frame goes through `dualeuler_core::extract_each` (validation, re-orthonormalisation,
+//! the extraction with dual entries made on demand); the continuity option is the core's
+//! `nearest_to` against the previous result ([`Continuity`]).
+
+use std::ffi::CString;
+use std::slice;
+
+use dualeuler_core::{
+    BatchError, DualEulerExtraction, ExtractOptions, ORTHOGONALITY_TOLERANCE,
+    RotationError as CoreRotationError, Sequence, extract_each, nearest_to,
+};
+use nalgebra::{Matrix3, Vector3};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyIterator, PyTuple};
+
+use crate::convert::{
+    AngleUnit, Borrowed, FrameShape, borrow, broadcast, matrix_from_rows, non_negative,
+    not_contiguous, output, sequence,
+};
+use crate::error::{GimbalLockWarning, NonFiniteError, ShapeError, batch_error, guarded};
+
+/// A float64 numpy array of any shape.
+type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
+
+/// The default `lock_threshold`: the core's default.
+pub(crate) fn default_lock_threshold() -> f64 {
+    ExtractOptions::<f64>::default().lock_threshold
+}
+
+/// The settings of one extraction call.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub(crate) struct ExtractSettings {
+    /// The sequence.
+    pub seq: Sequence,
+    /// The unit of the returned angles.
+    pub unit: AngleUnit,
+    /// Keep angles continuous from frame to frame.
+    pub continuous: bool,
+    /// The core's options (the lock threshold).
+    pub options: ExtractOptions<f64>,
+    /// Tolerance on `‖RᵀR − I‖_F`.
+    pub tolerance: f64,
+}
+
+impl ExtractSettings {
+    /// The checked settings of the keyword arguments.
+    ///
+    /// # Errors
+    /// `SequenceError` for a bad `seq`, `ValueError` for a negative or non-finite threshold or
+    /// tolerance.
+    pub(crate) fn new(
+        seq: &str,
+        degrees: bool,
+        continuous: bool,
+        lock_threshold: f64,
+        tolerance: f64,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            seq: sequence(seq)?,
+            unit: AngleUnit::from_flag(degrees),
+            continuous,
+            options: ExtractOptions {
+                lock_threshold: non_negative(lock_threshold, "lock_threshold")?,
+            },
+            tolerance: non_negative(tolerance, "tolerance")?,
+        })
+    }
+}
+
+/// The continuity option (conventions §5): each result is moved to the solution nearest the
+/// previous valid frame's angles (the core's `nearest_to`).
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub(crate) struct Continuity {
+    enabled: bool,
+    previous: Option<[f64; 3]>,
+}
+
+impl Continuity {
+    /// Continuity on or off.
+    pub(crate) const fn new(enabled: bool) -> Self {
+        Self {
+            enabled,
+            previous: None,
+        }
+    }
+
+    /// `e`, moved next to the previous frame's solution when enabled.
+    fn follow(&mut self, mut e: DualEulerExtraction<f64>) -> DualEulerExtraction<f64> {
+        if self.enabled {
+            if let Some(p) = self.previous {
+                e.angles = nearest_to(&e.angles, &p);
+            }
+            self.previous = Some(e.angles.angles());
+        }
+        e
+    }
+}
+
+/// The extraction of frame `index`, the motion `x ↦ r x + t`, handed to `sink` after the
+/// continuity step.
+///
+/// # Errors
+/// [`BatchError::Frame`] with `index` when `(r, t)` is not a rigid motion.
+pub(crate) fn extract_frame(
+    settings: &ExtractSettings,
+    continuity: &mut Continuity,
+    index: usize,
+    r: &Matrix3<f64>,
+    t: &Vector3<f64>,
+    mut sink: impl FnMut(&DualEulerExtraction<f64>),
+) -> Result<(), BatchError> {
+    extract_each(
+        settings.seq,
+        slice::from_ref(r),
+        slice::from_ref(t),
+        &settings.options,
+        settings.tolerance,
+        false,
+        |_, e| sink(&continuity.follow(e)),
+    )
+    .map_err(|err| match err {
+        BatchError::Frame { error, .. } => BatchError::Frame { index, error },
+        other @ BatchError::LengthMismatch { .. } => other,
+    })
+}
+
+/// The numpy arrays of an `Extraction` under construction.
+#[derive(Debug)]
+pub(crate) struct ExtractionArrays<'py> {
+    angles: Array<'py>,
+    translations: Array<'py>,
+    conditioning: Array<'py>,
+    locked: Bound<'py, PyArrayDyn<bool>>,
+    unrepresented: Array<'py>,
+    valid: Bound<'py, PyArrayDyn<bool>>,
+}
+
+/// Mutable views of [`ExtractionArrays`], written frame by frame while detached.
+#[derive(Debug)]
+pub(crate) struct ExtractionOut<'a> {
+    angles: &'a mut [f64],
+    translations: &'a mut [f64],
+    conditioning: &'a mut [f64],
+    locked: &'a mut [bool],
+    unrepresented: &'a mut [f64],
+    valid: &'a mut [bool],
+    unit: AngleUnit,
+    /// The first frame with a non-finite result (an overflow), if any.
+    pub overflow: Option<usize>,
+}
+
+impl ExtractionOut<'_> {
+    /// Writes the result of frame `n`. The arrays start zero-filled (`numpy.zeros`, whose
+    /// pages the kernel maps lazily), so the zeros of `unrepresented` and the False of
+    /// `locked` are not written: untouched pages cost no page fault.
+    pub(crate) fn put(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
+        let (a, d) = (e.angles.angles(), e.angles.displacements());
+        let angles = &mut self.angles[3 * n..3 * n + 3];
+        let translations = &mut self.translations[3 * n..3 * n + 3];
+        let mut finite = e.conditioning.is_finite();
+        for k in 0..3 {
+            angles[k] = self.unit.in_unit(a[k]);
+            translations[k] = d[k];
+            finite &= (a[k] + d[k]).is_finite();
+        }
+        self.conditioning[n] = e.conditioning;
+        if e.locked {
+            self.locked[n] = true;
+            self.unrepresented[3 * n..3 * n + 3].copy_from_slice(e.unrepresented.as_slice());
+            finite &= e.unrepresented.iter().all(|x| x.is_finite());
+        }
+        self.valid[n] = true;
+        if !finite && self.overflow.is_none() {
+            self.overflow = Some(n);
+        }
+    }
+
+    /// Marks frame `n` as without a result: NaN outputs, not locked, not valid.
+    pub(crate) fn put_invalid(&mut self, n: usize) {
+        self.angles[3 * n..3 * n + 3].fill(f64::NAN);
+        self.translations[3 * n..3 * n + 3].fill(f64::NAN);
+        self.unrepresented[3 * n..3 * n + 3].fill(f64::NAN);
+        self.conditioning[n] = f64::NAN;
+        self.locked[n] = false;
+        self.valid[n] = false;
+    }
+}
+
+impl<'py> ExtractionArrays<'py> {
+    /// Zero-filled arrays for `count` frames (frame axis only when `batched`).
+    pub(crate) fn new(py: Python<'py>, count: usize, batched: bool) -> Self {
+        Self {
+            angles: output(py, count, batched, &[3]),
+            translations: output(py, count, batched, &[3]),
+            conditioning: output(py, count, batched, &[]),
+            locked: output(py, count, batched, &[]),
+            unrepresented: output(py, count, batched, &[3]),
+            valid: output(py, count, batched, &[]),
+        }
+    }
+
+    /// Runs `f` on mutable views of the arrays while detached from the interpreter (the
+    /// views are plain slices; the numpy borrow flags are held meanwhile).
+    ///
+    /// # Errors
+    /// A `RuntimeError` for a panic inside `f` (see [`guarded`]); `f`'s own result otherwise.
+    pub(crate) fn fill<R: Send>(
+        &self,
+        unit: AngleUnit,
+        f: impl FnOnce(&mut ExtractionOut<'_>) -> R + Send,
+    ) -> PyResult<(R, Option<usize>)> {
+        let py = self.angles.py();
+        let mut angles = self.angles.readwrite();
+        let mut translations = self.translations.readwrite();
+        let mut conditioning = self.conditioning.readwrite();
+        let mut locked = self.locked.readwrite();
+        let mut unrepresented = self.unrepresented.readwrite();
+        let mut valid = self.valid.readwrite();
+        let mut out = ExtractionOut {
+            angles: angles.as_slice_mut().map_err(not_contiguous)?,
+            translations: translations.as_slice_mut().map_err(not_contiguous)?,
+            conditioning: conditioning.as_slice_mut().map_err(not_contiguous)?,
+            locked: locked.as_slice_mut().map_err(not_contiguous)?,
+            unrepresented: unrepresented.as_slice_mut().map_err(not_contiguous)?,
+            valid: valid.as_slice_mut().map_err(not_contiguous)?,
+            unit,
+            overflow: None,
+        };
+        let result = py.detach(|| guarded(|| f(&mut out)))?;
+        Ok((result, out.overflow))
+    }
+
+    /// The `Extraction` of `seq`, after the overflow check and the one `GimbalLockWarning`.
+    ///
+    /// # Errors
+    /// `NonFiniteError` naming the first frame that overflowed; an exception raised by the
+    /// warning filter.
+    pub(crate) fn finish(
+        self,
+        settings: &ExtractSettings,
+        overflow: Option<usize>,
+    ) -> PyResult<Extraction> {
+        let py = self.angles.py();
+        if let Some(n) = overflow {
+            return Err(NonFiniteError::new_err(format!(
+                "the result is not finite at frame {n}: the inputs are too large (overflow)"
+            )));
+        }
+        let (locked_count, first) = {
+            let locked = self.locked.readonly();
+            let flags = locked.as_slice().map_err(not_contiguous)?;
+            (
+                flags.iter().filter(|&&l| l).count(),
+                flags.iter().position(|&l| l).unwrap_or(0),
+            )
+        };
+        if locked_count > 0 {
+            warn_locked(py, settings, self.locked.len(), locked_count, first)?;
+        }
+        Ok(Extraction {
+            sequence: settings.seq.to_string(),
+            angles: self.angles.unbind(),
+            translations: self.translations.unbind(),
+            conditioning: self.conditioning.unbind(),
+            locked: self.locked.unbind(),
+            unrepresented: self.unrepresented.unbind(),
+            valid: self.valid.unbind(),
+        })
+    }
+}
+
+/// Issues the one `GimbalLockWarning` of a call.
+fn warn_locked(
+    py: Python<'_>,
+    settings: &ExtractSettings,
+    frames: usize,
+    locked_count: usize,
+    first: usize,
+) -> PyResult<()> {
+    let message = format!(
+        "{locked_count} of {frames} frames at the gimbal lock of {} (conditioning below {:e}; \
+         first at frame {first}): the third angle and translation are set to 0 there; \
+         see .locked and .unrepresented",
+        settings.seq, settings.options.lock_threshold
+    );
+    let message = CString::new(message).map_err(|err| PyValueError::new_err(err.to_string()))?;
+    PyErr::warn(py, &py.get_type::<GimbalLockWarning>(), &message, 1)
+}
+
+/// The dual Euler angles of `count` frames `x ↦ Rₙ x + tₙ`, written into `out`; a single
+/// frame of either input broadcasts.
+///
+/// # Errors
+/// [`BatchError::Frame`] for the first frame that is not a rigid motion.
+pub(crate) fn extract_frames(
+    settings: &ExtractSettings,
+    rotations: &[f64],
+    translations: &[Vector3<f64>],
+    count: usize,
+    out: &mut ExtractionOut<'_>,
+) -> Result<(), BatchError> {
+    let mut continuity = Continuity::new(settings.continuous);
+    let r_step = usize::from(rotations.len() > 9);
+    let t_step = usize::from(translations.len() > 1);
+    for n in 0..count {
+        let (i, j) = (n * r_step, n * t_step);
+        let r = matrix_from_rows(&rotations[9 * i..9 * i + 9]);
+        extract_frame(settings, &mut continuity, n, &r, &translations[j], |e| {
+            out.put(n, e);
+        })?;
+    }
+    Ok(())
+}
+
+/// The Python exception of a failed extraction: a non-finite frame names the input (`R` or
+/// `t`) that holds the NaN or infinity.
+pub(crate) fn extraction_error(
+    err: &BatchError,
+    rotations: &Borrowed<'_>,
+    translations: &Borrowed<'_>,
+) -> PyErr {
+    if let BatchError::Frame {
+        index,
+        error: CoreRotationError::NotFinite,
+    } = *err
+    {
+        let t_finite = translations
+            .vectors()
+            .ok()
+            .and_then(|t| t.get(if translations.count == 1 { 0 } else { index }))
+            .is_some_and(|t| t.iter().all(|x| x.is_finite()));
+        if !t_finite {
+            let at = if translations.batched {
+                format!(" (frame {index})")
+            } else {
+                String::new()
+            };
+            return NonFiniteError::new_err(format!("t contains NaN or infinity{at}"));
+        }
+        let at = if rotations.batched {
+            format!(" (frame {index})")
+        } else {
+            String::new()
+        };
+        return NonFiniteError::new_err(format!("R contains NaN or infinity{at}"));
+    }
+    batch_error(err, "R", rotations.batched)
+}
+
+/// The dual Euler angles of rigid motions, with conditioning and gimbal-lock flags.
+///
+/// Unpacks as ``angles, translations = extract(...)``. Pickles.
+///
+/// Attributes
+/// ----------
+/// sequence : str
+///     The sequence the angles belong to.
+/// angles : ndarray, shape (N, 3) or (3,)
+///     Rotation angles in the order the screws are applied (radians unless the call had
+///     ``degrees=True``).
+/// translations : ndarray, shape (N, 3) or (3,)
+///     Translations along the three screw axes (the dual parts).
+/// conditioning : ndarray, shape (N,) or ()
+///     ``|cos(beta)|`` (Tait-Bryan) or ``|sin(beta)|`` (proper Euler): 1 far from and 0 at
+///     the gimbal lock; translations are amplified like ``1 / conditioning``.
+/// locked : ndarray of bool, shape (N,) or ()
+///     Frames whose conditioning fell below the lock threshold. There the third angle and
+///     translation are 0, the first angle carries the combined rotation, the other two
+///     translations are least squares, and ``unrepresented`` holds the rest.
+/// unrepresented : ndarray, shape (N, 3) or (3,)
+///     The part of ``t`` that the three screws cannot produce: zero unless locked.
+/// valid : ndarray of bool, shape (N,) or ()
+///     Whether the frame has a result: always True from ``extract``; from
+///     ``dual_euler_angles`` False for frames whose markers could not be fitted (their other
+///     outputs are NaN, ``locked`` False).
+///
+/// Examples
+/// --------
+/// >>> import dualeuler
+/// >>> R, t = dualeuler.compose("zxz", [[0.1, 0.5, 0.2]] * 2, [1.0, 2.0, 3.0])
+/// >>> result = dualeuler.extract("zxz", R, t)
+/// >>> result
+/// Extraction(sequence='zxz', frames=2, locked=0)
+/// >>> result.conditioning.round(6).tolist()  # |sin 0.5|
+/// [0.479426, 0.479426]
+/// >>> angles, translations = result
+/// >>> translations.round(9).tolist()
+/// [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]
+#[pyclass(frozen, module = "dualeuler._core")]
+#[derive(Debug)]
+pub(crate) struct Extraction {
+    sequence: String,
+    angles: Py<PyArrayDyn<f64>>,
+    translations: Py<PyArrayDyn<f64>>,
+    conditioning: Py<PyArrayDyn<f64>>,
+    locked: Py<PyArrayDyn<bool>>,
+    unrepresented: Py<PyArrayDyn<f64>>,
+    valid: Py<PyArrayDyn<bool>>,
+}
+
+#[pymethods]
+impl Extraction {
+    /// Builds a result from its arrays (used by pickle); the shapes must agree. Without
+    /// ``valid`` every frame is valid.
+    #[new]
+    #[pyo3(signature = (sequence, angles, translations, conditioning, locked, unrepresented, valid = None))]
+    fn new(
+        sequence: &str,
+        angles: Bound<'_, PyArrayDyn<f64>>,
+        translations: Bound<'_, PyArrayDyn<f64>>,
+        conditioning: Bound<'_, PyArrayDyn<f64>>,
+        locked: Bound<'_, PyArrayDyn<bool>>,
+        unrepresented: Bound<'_, PyArrayDyn<f64>>,
+        valid: Option<Bound<'_, PyArrayDyn<bool>>>,
+    ) -> PyResult<Self> {
+        let py = angles.py();
+        let seq = crate::convert::sequence(sequence)?;
+        let lead = conditioning.shape().to_vec();
+        let valid = match valid {
+            Some(v) => v,
+            None => {
+                let v = output::<bool>(py, lead.iter().product(), !lead.is_empty(), &[]);
+                v.call_method1("fill", (true,))?;
+                v
+            }
+        };
+        let mut vector_shape = lead.clone();
+        vector_shape.push(3);
+        let consistent = lead.len() <= 1
+            && locked.shape() == lead.as_slice()
+            && valid.shape() == lead.as_slice()
+            && [&angles, &translations, &unrepresented]
+                .iter()
+                .all(|a| a.shape() == vector_shape.as_slice());
+        if !consistent {
+            return Err(ShapeError::new_err(
+                "Extraction arrays must have shapes (N, 3), (N, 3), (N,), (N,), (N, 3), (N,) \
+                 or (3,), (3,), (), (), (3,), ()",
+            ));
+        }
+        Ok(Self {
+            sequence: seq.to_string(),
+            angles: angles.unbind(),
+            translations: translations.unbind(),
+            conditioning: conditioning.unbind(),
+            locked: locked.unbind(),
+            unrepresented: unrepresented.unbind(),
+            valid: valid.unbind(),
+        })
+    }
+
+    /// The sequence the angles belong to.
+    #[getter]
+    fn sequence(&self) -> &str {
+        &self.sequence
+    }
+
+    /// Rotation angles, shape (N, 3) or (3,).
+    #[getter]
+    fn angles<'py>(&self, py: Python<'py>) -> Array<'py> {
+        self.angles.bind(py).clone()
+    }
+
+    /// Translations along the screw axes, shape (N, 3) or (3,).
+    #[getter]
+    fn translations<'py>(&self, py: Python<'py>) -> Array<'py> {
+        self.translations.bind(py).clone()
+    }
+
+    /// Conditioning figures, shape (N,) or ().
+    #[getter]
+    fn conditioning<'py>(&self, py: Python<'py>) -> Array<'py> {
+        self.conditioning.bind(py).clone()
+    }
+
+    /// Gimbal-lock flags, shape (N,) or ().
+    #[getter]
+    fn locked<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        self.locked.bind(py).clone()
+    }
+
+    /// Unrepresentable parts of the translation, shape (N, 3) or (3,).
+    #[getter]
+    fn unrepresented<'py>(&self, py: Python<'py>) -> Array<'py> {
+        self.unrepresented.bind(py).clone()
+    }
+
+    /// Whether each frame has a result, shape (N,) or ().
+    #[getter]
+    fn valid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        self.valid.bind(py).clone()
+    }
+
+    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
+        PyTuple::new(py, [self.angles(py), self.translations(py)])?.try_iter()
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let args = (
+            this.sequence.clone(),
+            this.angles(py),
+            this.translations(py),
+            this.conditioning(py),
+            this.locked(py),
+            this.unrepresented(py),
+            this.valid(py),
+        );
+        (slf.get_type(), args).into_pyobject(py)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let locked = self.locked.bind(py);
+        let frames = locked.len();
+        let count = locked.readonly().as_array().iter().filter(|&&l| l).count();
+        if locked.ndim() == 0 {
+            let flag = if count == 1 { "True" } else { "False" };
+            format!(
+                "Extraction(sequence='{}', single frame, locked={flag})",
+                self.sequence
+            )
+        } else {
+            format!(
+                "Extraction(sequence='{}', frames={frames}, locked={count})",
+                self.sequence
+            )
+        }
+    }
+}
+
+/// Dual Euler angles of rigid motions ``x_F = R x_M + t``: the rotations about and translations
+/// along the three screw axes of a sequence.
+///
+/// Parameters
+/// ----------
+/// seq : str
+///     The sequence, scipy style (``"ZYX"`` intrinsic, ``"zyx"`` extrinsic).
+/// R : array_like, shape (N, 3, 3) or (3, 3)
+///     Rotation matrices ``R[n, row, col]``. Each must be orthogonal within ``tolerance`` on
+///     ``||R^T R - I||_F`` with determinant +1; it is re-orthonormalised when not exact.
+/// t : array_like, shape (N, 3) or (3,)
+///     Translations, in the caller's length unit. A single frame broadcasts.
+/// degrees : bool, optional
+///     Return angles in degrees.
+/// continuous : bool, optional
+///     Default False. Keep angles continuous from frame to frame: of the two equivalent solutions and their
+///     2 pi shifts, take the one nearest the previous frame's (the translations follow it).
+/// lock_threshold : float, optional
+///     Frames whose conditioning is below this are flagged as locked.
+/// tolerance : float, optional
+///     Tolerance on ``||R^T R - I||_F`` (default ``ORTHOGONALITY_TOLERANCE``).
+///
+/// Returns
+/// -------
+/// Extraction
+///     ``.angles``, ``.translations``, ``.conditioning``, ``.locked``, ``.unrepresented``,
+///     ``.valid``;
+///     unpacks as ``angles, translations``. First and third angle in (-pi, pi], the middle in
+///     [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper Euler), unless ``continuous``.
+///
+/// Raises
+/// ------
+/// SequenceError
+///     If ``seq`` is not one of the 24 conventions.
+/// RotationError
+///     If a matrix is not a proper rotation within ``tolerance``.
+/// ShapeError, NonFiniteError, TypeError
+///     For wrong shapes, NaN or infinity, or a dtype that is not real.
+///
+/// Warns
+/// -----
+/// GimbalLockWarning
+///     Once per call when any frame is locked; locked frames raise no exception.
+///
+/// Examples
+/// --------
+/// >>> import numpy as np
+/// >>> import dualeuler
+/// >>> R, t = dualeuler.compose("ZYX", [0.3, -0.2, 0.1], [1.0, 2.0, 3.0])
+/// >>> angles, translations = dualeuler.extract("ZYX", R, t)
+/// >>> np.allclose(angles, [0.3, -0.2, 0.1]), np.allclose(translations, [1.0, 2.0, 3.0])
+/// (True, True)
+#[pyfunction(name = "extract")]
+#[pyo3(signature = (
+    seq, R, t, *, degrees = false, continuous = false,
+    lock_threshold = default_lock_threshold(), tolerance = ORTHOGONALITY_TOLERANCE
+))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn extract_py<'py>(
+    py: Python<'py>,
+    seq: &str,
+    R: &Bound<'py, PyAny>,
+    t: &Bound<'py, PyAny>,
+    degrees: bool,
+    continuous: bool,
+    lock_threshold: f64,
+    tolerance: f64,
+) -> PyResult<Extraction> {
+    let settings = ExtractSettings::new(seq, degrees, continuous, lock_threshold, tolerance)?;
+    let rotations = borrow(R, "R", FrameShape::Matrix)?;
+    let translations = borrow(t, "t", FrameShape::Vector)?;
+    let (count, batched) = broadcast(&rotations, &translations)?;
+    let arrays = ExtractionArrays::new(py, count, batched);
+    let (r, v) = (rotations.values()?, translations.vectors()?);
+    let (result, overflow) = arrays.fill(settings.unit, |out| {
+        extract_frames(&settings, r, v, count, out)
+    })?;
+    result.map_err(|err| extraction_error(&err, &rotations, &translations))?;
+    arrays.finish(&settings, overflow)
+}

@@ -1,0 +1,781 @@
+//! `dualeuler.fob`: the Flock of Birds driver (`fob-driver`) — decoding bytes, reading
+//! captures, a live `Flock` and the emulator on a pseudo-terminal.
+//!
+//! Thin wrappers: the decoder, replay, serial driver and emulator are the crate's; this file
+//! converts records into numpy arrays ([`Records`]) and driver errors into Python exceptions
+//! ([`driver_error`]). Every read of a port or file runs detached from the interpreter.
+
+use std::collections::BTreeMap;
+use std::sync::{Mutex, MutexGuard};
+use std::time::Duration;
+
+use fob_driver::codec::{BirdLayout, Decoder, Layout};
+use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, NoiseModel, PoseTable, PtyEmulator};
+use fob_driver::{Error, Flock, Options, RecordFormat, Replay, Scale, Serial, TimedRecord};
+use nalgebra::Vector3;
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTimeoutError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{internal, not_contiguous, output, put_rows};
+use crate::error::guarded;
+
+create_exception!(
+    dualeuler._core,
+    FlockError,
+    PyOSError,
+    "A Flock of Birds port, device or capture problem (timeouts raise TimeoutError)."
+);
+
+/// The Python exception of a driver error; `context` says what was being done.
+pub(crate) fn driver_error(error: &Error, context: &str) -> PyErr {
+    let message = format!("{context}: {error}");
+    match error {
+        Error::Timeout { .. } => PyTimeoutError::new_err(message),
+        Error::Io(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(message)
+        }
+        _ => FlockError::new_err(message),
+    }
+}
+
+/// The Python names of the record formats.
+const FORMAT_NAMES: [(&str, RecordFormat); 7] = [
+    ("position", RecordFormat::Position),
+    ("angles", RecordFormat::Angles),
+    ("matrix", RecordFormat::Matrix),
+    ("position/angles", RecordFormat::PositionAngles),
+    ("position/matrix", RecordFormat::PositionMatrix),
+    ("quaternion", RecordFormat::Quaternion),
+    ("position/quaternion", RecordFormat::PositionQuaternion),
+];
+
+/// The format of a Python format string.
+fn record_format(name: &str) -> PyResult<RecordFormat> {
+    FORMAT_NAMES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|&(_, f)| f)
+        .ok_or_else(|| {
+            let names: Vec<String> = FORMAT_NAMES.iter().map(|(n, _)| format!("{n:?}")).collect();
+            PyValueError::new_err(format!(
+                "format must be one of {}, got {name:?}",
+                names.join(", ")
+            ))
+        })
+}
+
+/// The Python name of a format.
+fn format_name(format: RecordFormat) -> &'static str {
+    FORMAT_NAMES
+        .iter()
+        .find(|&&(_, f)| f == format)
+        .map_or("unknown", |&(n, _)| n)
+}
+
+/// The scale of a `scale_inches=` value.
+fn scale(inches: f64) -> PyResult<Scale> {
+    [Scale::Inches36, Scale::Inches72, Scale::Inches144]
+        .into_iter()
+        .find(|s| s.inches() == inches)
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "scale_inches must be 36, 72 or 144 (the Bird's full scales), got {inches}"
+            ))
+        })
+}
+
+/// Stream-level counts shared by every Bird's [`Records`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+struct Counts {
+    dropped_bytes: u64,
+    decode_errors: u64,
+    truncated: bool,
+}
+
+/// Decoded Flock of Birds records of one Bird, as numpy arrays (one row per record).
+///
+/// Attributes
+/// ----------
+/// format : str
+///     The record format, e.g. ``"position/angles"``.
+/// bird : ndarray of uint8, shape (N,)
+///     The Bird's FBB address (0 standalone).
+/// time : ndarray, shape (N,), or None
+///     Receive time in seconds since the port was opened (captures and live ports; None
+///     from ``decode``).
+/// position : ndarray, shape (N, 3), or None
+///     Position in millimetres, transmitter frame (formats with a position).
+/// rotation : ndarray, shape (N, 3, 3), or None
+///     The sensor's orientation ``R_s`` (sensor to transmitter), ``R_s[n, row, col]``
+///     (formats with an orientation).
+/// raw : ndarray of int16, shape (N, W)
+///     The W 16-bit words as received, after the 7-bit unpacking.
+/// button : ndarray of uint8, shape (N,), or None
+///     The button byte (button mode on).
+/// dropped_bytes : int
+///     Bytes of the stream that were discarded (garbage, cut or mis-addressed records).
+/// decode_errors : int
+///     Framing problems met in the stream.
+/// truncated : bool
+///     Whether a capture ends inside a record or before its sidecar's end.
+///
+/// Examples
+/// --------
+/// >>> from dualeuler import fob
+/// >>> records = fob.decode(bytes([0xC8, 0x08, 0x51, 0x19, 0x59, 0x2A]), "position")
+/// >>> records.raw.tolist()  # the manual's worked example
+/// [[4384, 13124, 21860]]
+/// >>> len(records), records.position.shape
+/// (1, (1, 3))
+#[pyclass(frozen, module = "dualeuler._core")]
+#[derive(Debug)]
+pub(crate) struct Records {
+    format: &'static str,
+    bird: Py<PyArrayDyn<u8>>,
+    time: Option<Py<PyArrayDyn<f64>>>,
+    position: Option<Py<PyArrayDyn<f64>>>,
+    rotation: Option<Py<PyArrayDyn<f64>>>,
+    raw: Py<PyArrayDyn<i16>>,
+    button: Option<Py<PyArrayDyn<u8>>>,
+    counts: Counts,
+}
+
+impl Records {
+    /// The arrays of `records`, all of `bird`'s layout.
+    fn new(
+        py: Python<'_>,
+        bird: &BirdLayout,
+        records: &[&TimedRecord],
+        timed: bool,
+        counts: Counts,
+    ) -> PyResult<Self> {
+        let n = records.len();
+        let format = bird.format;
+        let words = format.words();
+        let birds = output::<u8>(py, n, true, &[]);
+        let time = output::<f64>(py, n, true, &[]);
+        let position = output::<f64>(py, n, true, &[3]);
+        let rotation = output::<f64>(py, n, true, &[3, 3]);
+        let raw = output::<i16>(py, n, true, &[words]);
+        let button = output::<u8>(py, n, true, &[]);
+        {
+            let (mut b, mut t, mut p) = (birds.readwrite(), time.readwrite(), position.readwrite());
+            let (mut r, mut w, mut k) = (rotation.readwrite(), raw.readwrite(), button.readwrite());
+            let (b, t, p) = (
+                b.as_slice_mut().map_err(not_contiguous)?,
+                t.as_slice_mut().map_err(not_contiguous)?,
+                p.as_slice_mut().map_err(not_contiguous)?,
+            );
+            let (r, w, k) = (
+                r.as_slice_mut().map_err(not_contiguous)?,
+                w.as_slice_mut().map_err(not_contiguous)?,
+                k.as_slice_mut().map_err(not_contiguous)?,
+            );
+            for (i, item) in records.iter().enumerate() {
+                let rec = &item.record;
+                b[i] = rec.bird;
+                t[i] = item.time.as_secs_f64();
+                let position = rec.position.unwrap_or_else(|| Vector3::repeat(f64::NAN));
+                p[3 * i..3 * i + 3].copy_from_slice(position.as_slice());
+                match rec.rotation() {
+                    Some(m) => put_rows(m.matrix(), &mut r[9 * i..9 * i + 9]),
+                    None => r[9 * i..9 * i + 9].fill(f64::NAN),
+                }
+                for (x, &v) in w[words * i..words * (i + 1)]
+                    .iter_mut()
+                    .zip(rec.raw.as_slice())
+                {
+                    *x = v;
+                }
+                k[i] = rec.button.unwrap_or(0);
+            }
+        }
+        Ok(Self {
+            format: format_name(format),
+            bird: birds.unbind(),
+            time: timed.then(|| time.unbind()),
+            position: format.has_position().then(|| position.unbind()),
+            rotation: (format != RecordFormat::Position).then(|| rotation.unbind()),
+            raw: raw.unbind(),
+            button: bird.button.then(|| button.unbind()),
+            counts,
+        })
+    }
+}
+
+#[pymethods]
+impl Records {
+    /// The record format.
+    #[getter]
+    fn format(&self) -> &'static str {
+        self.format
+    }
+
+    /// FBB addresses, shape (N,).
+    #[getter]
+    fn bird<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+        self.bird.bind(py).clone()
+    }
+
+    /// Receive times in seconds, shape (N,), or None.
+    #[getter]
+    fn time<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<f64>>> {
+        self.time.as_ref().map(|a| a.bind(py).clone())
+    }
+
+    /// Positions in millimetres, shape (N, 3), or None.
+    #[getter]
+    fn position<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<f64>>> {
+        self.position.as_ref().map(|a| a.bind(py).clone())
+    }
+
+    /// Sensor orientations ``R_s``, shape (N, 3, 3), or None.
+    #[getter]
+    fn rotation<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<f64>>> {
+        self.rotation.as_ref().map(|a| a.bind(py).clone())
+    }
+
+    /// The raw words, shape (N, W).
+    #[getter]
+    fn raw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i16>> {
+        self.raw.bind(py).clone()
+    }
+
+    /// Button bytes, shape (N,), or None.
+    #[getter]
+    fn button<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<u8>>> {
+        self.button.as_ref().map(|a| a.bind(py).clone())
+    }
+
+    /// Bytes discarded in the stream.
+    #[getter]
+    fn dropped_bytes(&self) -> u64 {
+        self.counts.dropped_bytes
+    }
+
+    /// Framing problems met in the stream.
+    #[getter]
+    fn decode_errors(&self) -> u64 {
+        self.counts.decode_errors
+    }
+
+    /// Whether a capture was cut short.
+    #[getter]
+    fn truncated(&self) -> bool {
+        self.counts.truncated
+    }
+
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.bird.bind(py).shape()[0]
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "Records(format='{}', records={}, dropped_bytes={})",
+            self.format,
+            self.__len__(py),
+            self.counts.dropped_bytes
+        )
+    }
+}
+
+/// The [`Records`] of `records` per Bird, as a dict keyed by address (`group`), or one
+/// [`Records`] of them all.
+fn to_python(
+    py: Python<'_>,
+    layout: &Layout,
+    records: &[TimedRecord],
+    timed: bool,
+    counts: Counts,
+) -> PyResult<Py<PyAny>> {
+    if !layout.is_group() {
+        let bird = layout
+            .birds()
+            .first()
+            .ok_or_else(|| internal("a layout without a Bird"))?;
+        let all: Vec<&TimedRecord> = records.iter().collect();
+        return Ok(Py::new(py, Records::new(py, bird, &all, timed, counts)?)?.into_any());
+    }
+    let mut per_bird: BTreeMap<u8, Vec<&TimedRecord>> = BTreeMap::new();
+    for r in records {
+        per_bird.entry(r.record.bird).or_default().push(r);
+    }
+    let dict = PyDict::new(py);
+    for bird in layout.birds() {
+        if let Some(list) = per_bird.get(&bird.address) {
+            dict.set_item(bird.address, Records::new(py, bird, list, timed, counts)?)?;
+        }
+    }
+    Ok(dict.into_any().unbind())
+}
+
+/// Decodes Flock of Birds records from bytes.
+///
+/// Parameters
+/// ----------
+/// data : bytes
+///     The bytes as received from the port: whole records, the first byte of each with its
+///     phasing bit. Garbage between records is skipped and counted.
+/// format : str
+///     ``"position"``, ``"angles"``, ``"matrix"``, ``"position/angles"``,
+///     ``"position/matrix"``, ``"quaternion"`` or ``"position/quaternion"``.
+/// scale_inches : float, optional
+///     The position full scale: 36 (default), 72 or 144 inches.
+/// group : bool, optional
+///     Group mode: each record ends with its Bird's address byte; the result is a dict keyed
+///     by address.
+/// button : bool, optional
+///     Each record carries a button byte (button mode 1).
+/// birds : sequence of int, optional
+///     With ``group=True``, the addresses to expect (default: any of 1 to 30).
+///
+/// Returns
+/// -------
+/// Records or dict of int to Records
+///
+/// Raises
+/// ------
+/// ValueError
+///     For an unknown format or scale, and for data that ends inside a record.
+///
+/// Examples
+/// --------
+/// >>> from dualeuler import fob
+/// >>> data = bytes([0xC8, 0x08, 0x51, 0x19, 0x59, 0x2A, 0x01])  # + group address byte 1
+/// >>> by_bird = fob.decode(data, "position", group=True)
+/// >>> list(by_bird), by_bird[1].raw.tolist()
+/// ([1], [[4384, 13124, 21860]])
+#[pyfunction(name = "fob_decode")]
+#[pyo3(signature = (data, format, *, scale_inches = 36.0, group = false, button = false, birds = None))]
+pub(crate) fn decode_py(
+    py: Python<'_>,
+    data: &[u8],
+    format: &str,
+    scale_inches: f64,
+    group: bool,
+    button: bool,
+    birds: Option<Vec<u8>>,
+) -> PyResult<Py<PyAny>> {
+    let format = record_format(format)?;
+    let scale = scale(scale_inches)?;
+    let bird = |address| BirdLayout {
+        button,
+        scale,
+        ..BirdLayout::new(address, format)
+    };
+    let layout = if group {
+        let addresses = birds.unwrap_or_else(|| (1..=30).collect());
+        Layout::group(addresses.into_iter().map(bird).collect())
+    } else {
+        Layout::single(bird(0))
+    };
+    let decoder_layout = layout.clone();
+    let (records, stats, trailing) = py.detach(|| {
+        guarded(|| {
+            let mut decoder = Decoder::new(decoder_layout, Options::default());
+            let mut records = Vec::new();
+            let first: Vec<_> = decoder.push(data).collect();
+            let dropped_before = decoder.stats().dropped_bytes;
+            let rest: Vec<_> = decoder.finish().collect();
+            for record in first.into_iter().chain(rest).flatten() {
+                records.push(TimedRecord {
+                    time: Duration::ZERO,
+                    record,
+                });
+            }
+            // the bytes of a cut last record: dropped at the end of input, or still pending
+            // (as the driver's replay counts them)
+            let stats = decoder.stats();
+            let trailing = stats.dropped_bytes - dropped_before + decoder.pending_bytes() as u64;
+            (records, stats, trailing)
+        })
+    })?;
+    if trailing > 0 {
+        return Err(PyValueError::new_err(format!(
+            "data ends inside a record: the last {trailing} bytes do not complete a {} record \
+             ({} bytes); pass whole records",
+            format_name(format),
+            layout.max_record_len()
+        )));
+    }
+    let counts = Counts {
+        dropped_bytes: stats.dropped_bytes,
+        decode_errors: stats.errors,
+        truncated: false,
+    };
+    to_python(py, &layout, &records, false, counts)
+}
+
+/// Reads a capture file (``.bin`` with its ``.meta`` sidecar) through the driver's decoder.
+///
+/// Parameters
+/// ----------
+/// path : str or os.PathLike
+///     The ``.bin`` file; the sidecar is the same path with ``.meta``.
+///
+/// Returns
+/// -------
+/// Records or dict of int to Records
+///     A dict keyed by Bird address for a group-mode capture. ``truncated`` says whether the
+///     file was cut short (it is read to its last complete record).
+///
+/// Raises
+/// ------
+/// FileNotFoundError
+///     If the file or its sidecar does not exist.
+/// FlockError
+///     If the sidecar cannot be parsed.
+///
+/// Examples
+/// --------
+/// >>> import tempfile, pathlib
+/// >>> from dualeuler import fob
+/// >>> fob.read_capture(pathlib.Path(tempfile.gettempdir()) / "no-such-capture.bin")
+/// Traceback (most recent call last):
+/// ...
+/// FileNotFoundError: cannot read capture ...
+#[pyfunction(name = "fob_read_capture")]
+pub(crate) fn read_capture_py(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Py<PyAny>> {
+    let shown = path.display().to_string();
+    let (layout, out) = py
+        .detach(|| {
+            guarded(|| {
+                Replay::open(&path).map(|replay| {
+                    let layout = replay.header().layout.clone();
+                    (layout, replay.decode(Options::default()))
+                })
+            })
+        })?
+        .map_err(|e| driver_error(&e, &format!("cannot read capture {shown:?}")))?;
+    let counts = Counts {
+        dropped_bytes: out.summary.stats.dropped_bytes,
+        decode_errors: out.summary.stats.errors,
+        truncated: out.summary.truncated,
+    };
+    to_python(py, &layout, &out.records, true, counts)
+}
+
+/// A live Flock of Birds (or one standalone Bird) on a serial port.
+///
+/// Opening identifies the unit, auto-configures ``birds`` Birds (0: a standalone Bird), sets
+/// every Bird's record format and, with several Birds, group mode. Use it as a context
+/// manager (``close`` stops a stream and releases the port). Reads release the interpreter.
+///
+/// Parameters
+/// ----------
+/// port : str
+///     The serial device, e.g. ``"/dev/ttyUSB0"`` or an ``Emulator``'s ``path``.
+/// baudrate : int, optional
+///     The DIP-switch rate (default 115200).
+/// birds : int, optional
+///     Birds to auto-configure on the port (default 0: a standalone Bird).
+/// format : str, optional
+///     The record format of every Bird (default ``"position/quaternion"``).
+/// timeout : float, optional
+///     Seconds to wait for a reply or for the next streamed record (default 0.5).
+///
+/// Raises
+/// ------
+/// FlockError
+///     If the port cannot be opened or the device reports an error.
+/// TimeoutError
+///     If the device does not answer in time.
+///
+/// Examples
+/// --------
+/// >>> from dualeuler import fob
+/// >>> with fob.Emulator(birds=2, noise="none") as emulator:
+/// ...     with fob.Flock(emulator.path, birds=2, format="position/angles") as flock:
+/// ...         batch = flock.stream(4)
+/// >>> sorted(batch), batch[1].position.shape
+/// ([1, 2], (2, 3))
+#[pyclass(frozen, module = "dualeuler._core", name = "Flock")]
+#[derive(Debug)]
+pub(crate) struct PyFlock {
+    inner: Mutex<Option<Flock<Serial>>>,
+    port: String,
+}
+
+impl PyFlock {
+    /// The open driver.
+    fn lock(&self) -> PyResult<MutexGuard<'_, Option<Flock<Serial>>>> {
+        self.inner
+            .lock()
+            .map_err(|_| internal("a Flock call panicked earlier; the port state is unknown"))
+    }
+
+    /// Runs `f` on the open driver, detached.
+    fn with<R: Send>(
+        &self,
+        py: Python<'_>,
+        what: &str,
+        f: impl FnOnce(&mut Flock<Serial>) -> fob_driver::Result<R> + Send,
+    ) -> PyResult<R> {
+        let context = format!("{what} on {}", self.port);
+        py.detach(|| {
+            guarded(|| {
+                let mut guard = self.lock()?;
+                let flock = guard.as_mut().ok_or_else(|| {
+                    FlockError::new_err(format!("{context}: the Flock is closed"))
+                })?;
+                f(flock).map_err(|e| driver_error(&e, &context))
+            })
+        })?
+    }
+
+    /// The records of `records` in the driver's current layout.
+    fn records(&self, py: Python<'_>, records: &[TimedRecord]) -> PyResult<Py<PyAny>> {
+        let (layout, stats) = {
+            let guard = self.lock()?;
+            let flock = guard.as_ref().ok_or_else(|| {
+                FlockError::new_err(format!("{}: the Flock is closed", self.port))
+            })?;
+            let birds = flock.birds().to_vec();
+            let layout = if flock.group_mode() {
+                Layout::group(birds)
+            } else {
+                Layout::single(
+                    birds
+                        .first()
+                        .copied()
+                        .ok_or_else(|| internal("the driver has no Bird in its layout"))?,
+                )
+            };
+            (layout, flock.decoder_stats())
+        };
+        let counts = Counts {
+            dropped_bytes: stats.dropped_bytes,
+            decode_errors: stats.errors,
+            truncated: false,
+        };
+        to_python(py, &layout, records, true, counts)
+    }
+}
+
+#[pymethods]
+impl PyFlock {
+    #[new]
+    #[pyo3(signature = (port, baudrate = 115_200, *, birds = 0, format = "position/quaternion", timeout = 0.5))]
+    fn new(
+        py: Python<'_>,
+        port: String,
+        baudrate: u32,
+        birds: u8,
+        format: &str,
+        timeout: f64,
+    ) -> PyResult<Self> {
+        let format = record_format(format)?;
+        if !(timeout.is_finite() && timeout > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "timeout must be a positive number of seconds, got {timeout}"
+            )));
+        }
+        let timeout = Duration::from_secs_f64(timeout);
+        let context = format!("cannot open the Flock on {port}");
+        let flock = py
+            .detach(|| {
+                guarded(|| -> fob_driver::Result<Flock<Serial>> {
+                    let mut flock = Flock::open(&port, baudrate, Options::default())?;
+                    flock.set_reply_timeout(timeout);
+                    flock.set_stream_timeout(timeout);
+                    flock.identify()?;
+                    if birds > 0 {
+                        flock.auto_configure(birds)?;
+                    }
+                    let addresses: Vec<u8> = flock.birds().iter().map(|b| b.address).collect();
+                    for &bird in &addresses {
+                        flock.set_format(bird, format)?;
+                    }
+                    if addresses.len() > 1 {
+                        flock.set_group_mode(true)?;
+                    }
+                    Ok(flock)
+                })
+            })?
+            .map_err(|e| driver_error(&e, &context))?;
+        Ok(Self {
+            inner: Mutex::new(Some(flock)),
+            port,
+        })
+    }
+
+    /// The port's device path.
+    #[getter]
+    fn port(&self) -> &str {
+        &self.port
+    }
+
+    /// One record per Bird (POINT): Records, or a dict keyed by address in group mode.
+    fn point(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let records = self.with(py, "POINT", Flock::point)?;
+        self.records(py, &records)
+    }
+
+    /// Streams ``n`` records (over all Birds) and stops: Records, or a dict keyed by address.
+    fn stream(&self, py: Python<'_>, n: usize) -> PyResult<Py<PyAny>> {
+        let records = self.with(py, "STREAM", |flock| {
+            let mut records = Vec::with_capacity(n);
+            let mut stream = flock.stream()?;
+            while records.len() < n {
+                match stream.next() {
+                    Some(Ok(r)) => records.push(r),
+                    Some(Err(Error::Decode(_))) => {}
+                    Some(Err(e)) => return Err(e),
+                    None => break,
+                }
+            }
+            stream.stop()?;
+            Ok(records)
+        })?;
+        self.records(py, &records)
+    }
+
+    fn __iter__(slf: Bound<'_, Self>) -> Bound<'_, Self> {
+        slf
+    }
+
+    /// The next streamed record (streaming starts on the first call; ``close`` stops it).
+    fn __next__(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let next = self.with(py, "STREAM", |flock| {
+            loop {
+                match flock.stream()?.next() {
+                    Some(Ok(r)) => return Ok(Some(r)),
+                    Some(Err(Error::Decode(_))) => {}
+                    Some(Err(e)) => return Err(e),
+                    None => return Ok(None),
+                }
+            }
+        })?;
+        next.map(|r| self.records(py, &[r])).transpose()
+    }
+
+    /// Stops a stream and closes the port (idempotent).
+    fn close(&self, py: Python<'_>) -> PyResult<()> {
+        let taken = self.lock()?.take();
+        if let Some(mut flock) = taken {
+            let context = format!("stopping the Flock on {}", self.port);
+            py.detach(|| guarded(|| flock.stop().map(drop)))?
+                .map_err(|e| driver_error(&e, &context))?;
+        }
+        Ok(())
+    }
+
+    fn __enter__(slf: Bound<'_, Self>) -> Bound<'_, Self> {
+        slf
+    }
+
+    #[pyo3(signature = (*_exc))]
+    fn __exit__(&self, py: Python<'_>, _exc: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
+        self.close(py)?;
+        Ok(false)
+    }
+}
+
+/// The Flock of Birds emulator, in real time on a pseudo-terminal, for tests and demos
+/// without hardware.
+///
+/// Parameters
+/// ----------
+/// birds : int, optional
+///     Birds on the port, addresses 1 to ``birds`` (default 3); 0 for one standalone Bird.
+/// noise : {"manual", "none"}, optional
+///     The manual's noise figures (default) or none.
+/// seed : int, optional
+///     Noise seed (default 1).
+/// motion : str or os.PathLike, optional
+///     ``"counter"`` (numbered poses, default) or a pose-table file (lines
+///     ``t_s bird x_mm y_mm z_mm qw qx qy qz``).
+/// baudrate : int, optional
+///     The emulated line rate (default 115200).
+///
+/// Examples
+/// --------
+/// >>> from dualeuler import fob
+/// >>> with fob.Emulator(birds=0, noise="none") as emulator:
+/// ...     emulator.path.startswith("/dev/")
+/// True
+#[pyclass(frozen, module = "dualeuler._core", name = "Emulator")]
+#[derive(Debug)]
+pub(crate) struct PyEmulator {
+    inner: Mutex<Option<PtyEmulator>>,
+    path: String,
+}
+
+#[pymethods]
+impl PyEmulator {
+    #[new]
+    #[pyo3(signature = (birds = 3, *, noise = "manual", seed = 1, motion = None, baudrate = 115_200))]
+    fn new(
+        birds: u8,
+        noise: &str,
+        seed: u64,
+        motion: Option<std::path::PathBuf>,
+        baudrate: u32,
+    ) -> PyResult<Self> {
+        let mut config = if birds == 0 {
+            EmulatorConfig::standalone()
+        } else {
+            EmulatorConfig::flock(birds)
+        };
+        config.noise = match noise {
+            "manual" => NoiseModel::manual(),
+            "none" => NoiseModel::none(),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "noise must be \"manual\" or \"none\", got {other:?}"
+                )));
+            }
+        };
+        config.seed = seed;
+        config.baud = baudrate;
+        let source: Box<dyn fob_driver::emulator::MotionSource> = match motion {
+            None => Box::new(Counter),
+            Some(p) if p.as_os_str() == "counter" => Box::new(Counter),
+            Some(p) => Box::new(PoseTable::from_file(&p).map_err(|e| {
+                driver_error(&e, &format!("cannot read the pose table {:?}", p.display()))
+            })?),
+        };
+        let emulator = PtyEmulator::spawn(Emulator::new(config, source))
+            .map_err(|e| driver_error(&e, "cannot start the emulator"))?;
+        Ok(Self {
+            path: emulator.path().to_owned(),
+            inner: Mutex::new(Some(emulator)),
+        })
+    }
+
+    /// The pseudo-terminal to open, e.g. ``/dev/pts/3``.
+    #[getter]
+    fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Stops the emulator and closes its pty (idempotent).
+    fn close(&self, py: Python<'_>) -> PyResult<()> {
+        let taken = self
+            .inner
+            .lock()
+            .map_err(|_| internal("the emulator lock is poisoned"))?
+            .take();
+        if let Some(emulator) = taken {
+            py.detach(|| guarded(|| emulator.disconnect()))?;
+        }
+        Ok(())
+    }
+
+    fn __enter__(slf: Bound<'_, Self>) -> Bound<'_, Self> {
+        slf
+    }
+
+    #[pyo3(signature = (*_exc))]
+    fn __exit__(&self, py: Python<'_>, _exc: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
+        self.close(py)?;
+        Ok(false)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Emulator(path='{}')", self.path)
+    }
+}

@@ -1,0 +1,202 @@
+"""dualeuler.fob against the driver crate's committed capture and its independently written
+CSV (tools/fob_decode.py, numpy), the manual's golden bytes, the emulator on a pty, and bad
+input."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dualeuler import fob
+
+DATA = Path(__file__).resolve().parents[3] / "crates" / "fob-driver" / "tests" / "data"
+CAPTURE = DATA / "group3.bin"
+MM_PER_COUNT_36 = 36 * 25.4 / 32768
+
+#: MAN p.41-42: the words 0x1122 0x3344 0x5566 are sent as these bytes (phasing bit on the
+#: first); the low two bits of each word do not travel, so they decode as 0x1120 0x3344 0x5564.
+GOLDEN = bytes([0xC8, 0x08, 0x51, 0x19, 0x59, 0x2A])
+GOLDEN_WORDS = [0x1120, 0x3344, 0x5564]
+
+
+def expected_rows() -> list[dict[str, str]]:
+    with (DATA / "group3.expected.csv").open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_manual_golden_bytes() -> None:
+    records = fob.decode(GOLDEN, "position")
+    assert isinstance(records, fob.Records)
+    assert len(records) == 1 and records.format == "position"
+    assert records.raw.tolist() == [GOLDEN_WORDS]
+    assert records.raw.dtype == np.int16
+    assert records.position is not None
+    np.testing.assert_allclose(records.position[0], np.array(GOLDEN_WORDS) * MM_PER_COUNT_36)
+    assert records.rotation is None and records.time is None and records.button is None
+    assert records.dropped_bytes == 0 and records.decode_errors == 0
+    assert records.bird.tolist() == [0]
+
+
+def test_scale_and_garbage_between_records() -> None:
+    data = b"\x00\x13" + GOLDEN + b"\x7f" + GOLDEN
+    records = fob.decode(data, "position", scale_inches=72)
+    assert isinstance(records, fob.Records)
+    assert records.raw.tolist() == [GOLDEN_WORDS] * 2
+    assert records.position is not None
+    np.testing.assert_allclose(records.position[0], np.array(GOLDEN_WORDS) * 2 * MM_PER_COUNT_36)
+    assert records.dropped_bytes == 3 and records.decode_errors == 2
+
+
+def test_group_mode_dict_by_address() -> None:
+    data = GOLDEN + b"\x01" + GOLDEN + b"\x02" + GOLDEN + b"\x01"
+    by_bird = fob.decode(data, "position", group=True)
+    assert isinstance(by_bird, dict)
+    assert sorted(by_bird) == [1, 2]
+    assert len(by_bird[1]) == 2 and len(by_bird[2]) == 1
+    assert by_bird[2].bird.tolist() == [2]
+    only = fob.decode(data, "position", group=True, birds=[1, 2])
+    assert isinstance(only, dict) and sorted(only) == [1, 2]
+
+
+def test_button_byte() -> None:
+    records = fob.decode(GOLDEN + b"\x10", "position", button=True)
+    assert isinstance(records, fob.Records)
+    assert records.button is not None and records.button.tolist() == [0x10]
+
+
+def test_capture_matches_independent_decoder() -> None:
+    by_bird = fob.read_capture(CAPTURE)
+    assert isinstance(by_bird, dict)
+    assert sorted(by_bird) == [1, 2, 3]
+    rows = expected_rows()
+    assert sum(len(r) for r in by_bird.values()) == len(rows) == 178
+    formats = {1: "position/angles", 2: "position/matrix", 3: "position/quaternion"}
+    for bird, records in by_bird.items():
+        mine = [r for r in rows if int(r["bird"]) == bird]
+        assert records.format == formats[bird]
+        assert len(records) == len(mine)
+        assert records.truncated  # the capture ends in a cut record
+        assert records.time is not None and records.position is not None
+        assert records.rotation is not None
+        np.testing.assert_allclose(records.time, [float(r["time_s"]) for r in mine], atol=1e-9)
+        words = records.raw.shape[1]
+        raw = [[int(r[f"w{k}"]) for k in range(words)] for r in mine]
+        np.testing.assert_array_equal(records.raw, raw)
+        xyz = [[float(r[c]) for c in ("x_mm", "y_mm", "z_mm")] for r in mine]
+        np.testing.assert_allclose(records.position, xyz, atol=1e-9)
+        rot = [[float(r[f"r{i}{j}"]) for i in "123" for j in "123"] for r in mine]
+        np.testing.assert_allclose(records.rotation.reshape(-1, 9), rot, atol=2e-4)
+        assert np.linalg.det(records.rotation).min() > 0.99
+        if bird == 1:
+            assert records.button is not None
+            np.testing.assert_array_equal(records.button, [int(r["button"]) for r in mine])
+        else:
+            assert records.button is None
+    assert by_bird[1].dropped_bytes > 0 and by_bird[1].decode_errors > 0
+
+
+@pytest.mark.parametrize("bird", [1, 3])
+def test_orientation_is_a_rotation(bird: int) -> None:
+    by_bird = fob.read_capture(CAPTURE)
+    assert isinstance(by_bird, dict)
+    R = by_bird[bird].rotation
+    assert R is not None
+    np.testing.assert_allclose(R @ R.transpose(0, 2, 1), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="fob-driver: the MATRIX formats' orientation is not a unit quaternion (its "
+    "nearest-rotation start is an unnormalised quaternion of the quantised matrix); reported",
+)
+def test_matrix_orientation_is_a_rotation() -> None:
+    test_orientation_is_a_rotation(2)
+
+
+def test_capture_as_str_path() -> None:
+    a = fob.read_capture(str(CAPTURE))
+    b = fob.read_capture(CAPTURE)
+    assert isinstance(a, dict) and isinstance(b, dict)
+    np.testing.assert_array_equal(a[3].raw, b[3].raw)
+
+
+def test_emulator_round_trip() -> None:
+    with fob.Emulator(birds=3, noise="manual", seed=7) as emulator:
+        assert emulator.path.startswith("/dev/")
+        with fob.Flock(emulator.path, birds=3, format="position/matrix") as flock:
+            assert flock.port == emulator.path
+            point = flock.point()
+            assert isinstance(point, dict) and sorted(point) == [1, 2, 3]
+            streamed = flock.stream(9)
+            assert isinstance(streamed, dict)
+            assert sum(len(r) for r in streamed.values()) == 9
+            for records in streamed.values():
+                assert records.format == "position/matrix"
+                assert records.rotation is not None and records.position is not None
+                assert records.rotation.shape == (len(records), 3, 3)
+                assert records.position.shape == (len(records), 3)
+                assert records.raw.shape == (len(records), 12)
+                assert records.time is not None and np.all(np.diff(records.time) >= 0)
+            first = next(iter(flock))
+            assert isinstance(first, dict) and len(first) == 1
+        with pytest.raises(fob.FlockError, match="closed"):
+            flock.point()
+
+
+def test_emulator_standalone_iteration() -> None:
+    with fob.Emulator(birds=0, noise="none") as emulator:
+        with fob.Flock(emulator.path, format="position/angles") as flock:
+            got = [r for _, r in zip(range(3), flock, strict=False)]
+    assert len(got) == 3
+    for r in got:
+        assert isinstance(r, fob.Records) and len(r) == 1 and r.bird.tolist() == [0]
+
+
+def test_wrong_format_string() -> None:
+    with pytest.raises(ValueError, match=r'format must be one of .*"position/angles".*got "pos"'):
+        fob.decode(GOLDEN, "pos")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="scale_inches must be 36, 72 or 144"):
+        fob.decode(GOLDEN, "position", scale_inches=40)
+    with pytest.raises(ValueError, match="noise must be"):
+        fob.Emulator(noise="loud")  # type: ignore[arg-type]
+
+
+def test_truncated_bytes() -> None:
+    with pytest.raises(ValueError, match=r"data ends inside a record: the last 4 bytes .*position"):
+        fob.decode(GOLDEN + GOLDEN[:4], "position")
+
+
+def test_not_bytes() -> None:
+    with pytest.raises(TypeError):
+        fob.decode("abc", "position")  # type: ignore[arg-type]
+
+
+def test_bad_paths(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="cannot read capture"):
+        fob.read_capture(tmp_path / "missing.bin")
+    with pytest.raises(fob.FlockError, match="cannot open the Flock on /nonexistent/tty"):
+        fob.Flock("/nonexistent/tty")
+    assert issubclass(fob.FlockError, OSError)
+    bad = tmp_path / "bad.bin"
+    bad.write_bytes(GOLDEN)
+    bad.with_suffix(".meta").write_text("not a sidecar\n")
+    with pytest.raises(fob.FlockError, match="cannot read capture"):
+        fob.read_capture(bad)
+
+
+def test_timeout_when_nothing_answers() -> None:
+    # a pty whose other end never answers: the emulator of a different baud rate still
+    # answers, so use the slave side of a pair nobody serves
+    import os
+    import pty
+
+    master, slave = pty.openpty()
+    try:
+        with pytest.raises(TimeoutError, match="timed out"):
+            fob.Flock(os.ttyname(slave), timeout=0.2)
+    finally:
+        os.close(master)
+        os.close(slave)
