@@ -14,7 +14,8 @@
 //!    in x), the constraint Jacobian `A = ∂c/∂x`, least-squares multipliers
 //!    `λ = −(A Aᵀ)⁻¹ A g`, and the Hessian of the Lagrangian `H = ∇²J + Σ λₖ ∇²cₖ` (exact: the
 //!    constraints are quadratic, so `∇²cₖ` are constant 0/1 matrices);
-//! 2. stop when `max |c(x)| ≤ constraint_tolerance`, the KKT residual
+//! 2. stop when the violation of (A.8) is `≤ constraint_tolerance` (the dual part relative
+//!    to `max(1, ‖t‖)`), the KKT residual
 //!    `‖g + Aᵀλ‖∞ / h ≤ kkt_tolerance` (`h` = largest diagonal entry of `∇²J`) and the
 //!    remaining tangent Newton step `≤ step_tolerance`;
 //! 3. the QP `min ½ dᵀ P d + (g + Aᵀλ)ᵀ d` s.t. `A d = −c(x)`, `|dⱼ| ≤ Δ Dⱼ` (box trust region,
@@ -87,7 +88,9 @@ fn is(k: usize, j: usize) -> usize {
 pub struct SqpOptions {
     /// Most QP subproblems per fit (escape descents included). Default 200.
     pub max_iterations: usize,
-    /// Bound on `max |c(x)|` of the 12 constraints (A.8) at convergence. Default 1e-12.
+    /// Bound on the violation of the 12 constraints (A.8) at convergence:
+    /// `max(‖R Rᵀ − I‖_max, ‖R Sᵀ + S Rᵀ‖_max / max(1, ‖t‖))` (the dual part relative to the
+    /// translation, whose size the entries of S have). Default 1e-12.
     pub constraint_tolerance: f64,
     /// Bound on the relative KKT residual `‖∇J + Aᵀλ‖∞ / h` at convergence (`h` = largest
     /// diagonal entry of `∇²J`, so the figure is about the distance to stationarity in the
@@ -200,7 +203,8 @@ pub struct SqpReport {
     pub qp_iterations: u32,
     /// Descents from an escape candidate that found a lower minimum ([`SqpOptions::escape`]).
     pub restarts: usize,
-    /// `max |c(x)|` of the 12 constraints (A.8) at the returned (projected) point.
+    /// Violation of the 12 constraints (A.8) at the returned (projected) point, measured as
+    /// [`SqpOptions::constraint_tolerance`].
     pub constraint_violation: f64,
     /// The relative KKT residual `‖∇J + Aᵀλ‖∞ / h` at the returned point.
     pub kkt_residual: f64,
@@ -639,9 +643,22 @@ impl Iterate {
             lambda,
             gl,
             kkt,
-            violation: c.amax(),
+            violation: violation(&c, &x),
         }
     }
+}
+
+/// `max(‖c₁‖∞, ‖c₂‖∞ / max(1, ‖t‖))` for the constraints `c₁` of `R Rᵀ = I` and `c₂` of
+/// `R Sᵀ + S Rᵀ = 0`: the entries of S are lengths of the size of `t`, so `c₂` is measured
+/// relative to it (rounding alone leaves `c₂ ≈ ε ‖t‖`).
+fn violation(c: &SVector<f64, NC>, x: &DualMatrix3<f64>) -> f64 {
+    let scale = x.translation().norm().max(1.0);
+    let (mut v1, mut v2) = (0.0f64, 0.0f64);
+    for k in 0..6 {
+        v1 = v1.max(c[k].abs());
+        v2 = v2.max(c[6 + k].abs());
+    }
+    v1.max(v2 / scale)
 }
 
 fn as_vector(x: &DualMatrix3<f64>) -> Vec18 {

@@ -1,0 +1,213 @@
+//! Throughput of the two marker fitters (conventions §7).
+//!
+//! `cargo bench --bench fit`. Inputs come from a fixed seed; figures are frames/s:
+//! - `closed_form/batch`: [`FitReference::fit_batch`], 10⁶ frames × 4 markers, 0.5 mm noise;
+//! - `closed_form/batch+ZYX`: the same, then the ZYX dual Euler extraction of every frame
+//!   (`extract_each`);
+//! - `closed_form/frame+ZYX`: one fused loop, fit and extraction per frame;
+//! - `sqp/*`: the paper's SQP per frame (from the closed form), with and without the escape
+//!   descents, and for reference one clarabel set-up + solve of a subproblem-sized QP.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use dualeuler::core::{
+    BatchOutput, ExtractOptions, FitOptions, FitReference, FrameStatus, Sequence, extract,
+    extract_each,
+};
+use dualeuler::sqp::{Escape, SqpOptions, fit_paper};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+const FRAMES: usize = 1_000_000;
+const MARKERS: usize = 4;
+
+/// A small deterministic generator (SplitMix64), so the inputs are the same on every run.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn vector(&mut self, s: f64) -> Vector3<f64> {
+        Vector3::new(
+            self.uniform(-s, s),
+            self.uniform(-s, s),
+            self.uniform(-s, s),
+        )
+    }
+}
+
+fn reference() -> Vec<Vector3<f64>> {
+    vec![
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(30.0, 0.0, 0.0),
+        Vector3::new(0.0, 30.0, 0.0),
+        Vector3::new(10.0, 10.0, 25.0),
+    ]
+}
+
+/// `frames` frames of the reference moved by random motions, with `noise` mm uniform noise.
+fn markers(frames: usize, noise: f64) -> Vec<Vector3<f64>> {
+    let mut rng = SplitMix(1647);
+    let reference = reference();
+    let mut out = Vec::with_capacity(frames * MARKERS);
+    for _ in 0..frames {
+        let r = Rotation3::from_euler_angles(
+            rng.uniform(-3.1, 3.1),
+            rng.uniform(-1.5, 1.5),
+            rng.uniform(-3.1, 3.1),
+        );
+        let t = rng.vector(200.0);
+        out.extend(reference.iter().map(|p| r * p + t + rng.vector(noise)));
+    }
+    out
+}
+
+fn closed_form(c: &mut Criterion) {
+    let reference = reference();
+    let current = markers(FRAMES, 0.5);
+    let fitter = FitReference::new(&reference, None, &FitOptions::default()).unwrap();
+    let seq: Sequence = "ZYX".parse().unwrap();
+    let mut rotations = vec![Matrix3::zeros(); FRAMES];
+    let mut translations = vec![Vector3::zeros(); FRAMES];
+    let mut rms = vec![0.0; FRAMES];
+    let mut status = vec![FrameStatus::Valid; FRAMES];
+    let mut group = c.benchmark_group("closed_form");
+    group
+        .throughput(Throughput::Elements(FRAMES as u64))
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(8));
+    group.bench_function("batch", |b| {
+        b.iter(|| {
+            fitter
+                .fit_batch(
+                    black_box(&current),
+                    BatchOutput {
+                        rotations: &mut rotations,
+                        translations: &mut translations,
+                        rms: &mut rms,
+                        status: &mut status,
+                        residuals: None,
+                    },
+                )
+                .unwrap()
+        });
+    });
+    group.bench_function("batch+ZYX", |b| {
+        let options = ExtractOptions::default();
+        b.iter(|| {
+            fitter
+                .fit_batch(
+                    black_box(&current),
+                    BatchOutput {
+                        rotations: &mut rotations,
+                        translations: &mut translations,
+                        rms: &mut rms,
+                        status: &mut status,
+                        residuals: None,
+                    },
+                )
+                .unwrap();
+            let mut sum = 0.0;
+            extract_each(
+                seq,
+                &rotations,
+                &translations,
+                &options,
+                1e-6,
+                false,
+                |_, e| {
+                    sum += e.angles.angles[0].real + e.angles.angles[2].dual;
+                },
+            )
+            .unwrap();
+            black_box(sum)
+        });
+    });
+    group.bench_function("frame+ZYX", |b| {
+        let options = ExtractOptions::default();
+        b.iter(|| {
+            let mut sum = 0.0;
+            for frame in black_box(&current).chunks_exact(MARKERS) {
+                let fit = fitter.fit(frame, None).unwrap();
+                let e = extract(seq, &fit.dual_matrix(), &options);
+                sum += e.angles.angles[0].real + e.angles.angles[2].dual;
+            }
+            black_box(sum)
+        });
+    });
+    group.finish();
+}
+
+fn sqp(c: &mut Criterion) {
+    const N: usize = 64;
+    let reference = reference();
+    let current = markers(N, 0.5);
+    let mut group = c.benchmark_group("sqp");
+    group
+        .throughput(Throughput::Elements(N as u64))
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
+    for (name, escape) in [
+        ("escape_never", Escape::Never),
+        ("escape_always", Escape::Always),
+    ] {
+        let options = SqpOptions {
+            escape,
+            ..SqpOptions::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for frame in black_box(&current).chunks_exact(MARKERS) {
+                    sum += fit_paper(&reference, frame, &options).unwrap().objective;
+                }
+                black_box(sum)
+            });
+        });
+    }
+    group.finish();
+    // where the time goes: the report's own profile over the same frames
+    let options = SqpOptions {
+        escape: Escape::Never,
+        ..SqpOptions::default()
+    };
+    let (mut setup, mut update, mut solve, mut total, mut its, mut qp_its) = (
+        Duration::ZERO,
+        Duration::ZERO,
+        Duration::ZERO,
+        Duration::ZERO,
+        0,
+        0,
+    );
+    for frame in current.chunks_exact(MARKERS) {
+        let r = fit_paper(&reference, frame, &options).unwrap();
+        setup += r.timings.qp_setup;
+        update += r.timings.qp_update;
+        solve += r.timings.qp_solve;
+        total += r.timings.total;
+        its += r.iterations;
+        qp_its += r.qp_iterations;
+    }
+    let per = |d: Duration| d.as_secs_f64() * 1e6 / N as f64;
+    println!(
+        "sqp profile (escape never, {N} frames): {:.2} SQP iterations and {:.1} clarabel iterations per frame; \
+         per frame {:.1} µs total = clarabel set-up {:.1} + data update {:.1} + solve {:.1} + rest {:.1}",
+        its as f64 / N as f64,
+        qp_its as f64 / N as f64,
+        per(total),
+        per(setup),
+        per(update),
+        per(solve),
+        per(total) - per(setup) - per(update) - per(solve),
+    );
+}
+
+criterion_group!(benches, closed_form, sqp);
+criterion_main!(benches);
