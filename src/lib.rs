@@ -27,6 +27,7 @@ pub use dualeuler_core as core;
 pub mod anatomy;
 pub mod ankle;
 pub mod figures;
+pub mod markers;
 pub mod pivot;
 pub mod smooth;
 pub mod sqp;
