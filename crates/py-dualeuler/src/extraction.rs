@@ -7,7 +7,6 @@
 //! `nearest_to` against the previous result ([`Continuity`]).
 
 use std::ffi::CString;
-use std::slice;
 
 use dualeuler_core::{
     BatchError, DualEulerExtraction, ExtractOptions, ORTHOGONALITY_TOLERANCE,
@@ -91,6 +90,7 @@ impl Continuity {
     }
 
     /// `e`, moved next to the previous frame's solution when enabled.
+    #[inline]
     fn follow(&mut self, mut e: DualEulerExtraction<f64>) -> DualEulerExtraction<f64> {
         if self.enabled {
             if let Some(p) = self.previous {
@@ -102,30 +102,37 @@ impl Continuity {
     }
 }
 
-/// The extraction of frame `index`, the motion `x ↦ r x + t`, handed to `sink` after the
-/// continuity step.
+/// The number of frames the batch loops hand to the core at a time (stack buffers of this
+/// many rotations: the core's `extract_each` then runs its sequence-specialised loop over them).
+pub(crate) const CHUNK: usize = 256;
+
+/// The extractions of frames `first + i`, the motions `x ↦ rotations[i] x + translations[i]`,
+/// handed to `sink(first + i, e)` after the continuity step (one `extract_each` call).
 ///
 /// # Errors
-/// [`BatchError::Frame`] with `index` when `(r, t)` is not a rigid motion.
-pub(crate) fn extract_frame(
+/// [`BatchError::Frame`] with the frame's index (`first + i`) when it is not a rigid motion.
+pub(crate) fn extract_run(
     settings: &ExtractSettings,
     continuity: &mut Continuity,
-    index: usize,
-    r: &Matrix3<f64>,
-    t: &Vector3<f64>,
-    mut sink: impl FnMut(&DualEulerExtraction<f64>),
+    first: usize,
+    rotations: &[Matrix3<f64>],
+    translations: &[Vector3<f64>],
+    mut sink: impl FnMut(usize, &DualEulerExtraction<f64>),
 ) -> Result<(), BatchError> {
     extract_each(
         settings.seq,
-        slice::from_ref(r),
-        slice::from_ref(t),
+        rotations,
+        translations,
         &settings.options,
         settings.tolerance,
         false,
-        |_, e| sink(&continuity.follow(e)),
+        |i, e| sink(first + i, &continuity.follow(e)),
     )
     .map_err(|err| match err {
-        BatchError::Frame { error, .. } => BatchError::Frame { index, error },
+        BatchError::Frame { index, error } => BatchError::Frame {
+            index: first + index,
+            error,
+        },
         other @ BatchError::LengthMismatch { .. } => other,
     })
 }
@@ -294,7 +301,9 @@ fn warn_locked(
 }
 
 /// The dual Euler angles of `count` frames `x ↦ Rₙ x + tₙ`, written into `out`; a single
-/// frame of either input broadcasts.
+/// frame of either input broadcasts. The C-order rotations are read [`CHUNK`] frames at a time
+/// into a stack buffer of nalgebra matrices (the storage-order crossing); the translations are
+/// used in place unless one broadcasts.
 ///
 /// # Errors
 /// [`BatchError::Frame`] for the first frame that is not a rigid motion.
@@ -308,12 +317,30 @@ pub(crate) fn extract_frames(
     let mut continuity = Continuity::new(settings.continuous);
     let r_step = usize::from(rotations.len() > 9);
     let t_step = usize::from(translations.len() > 1);
-    for n in 0..count {
-        let (i, j) = (n * r_step, n * t_step);
-        let r = matrix_from_rows(&rotations[9 * i..9 * i + 9]);
-        extract_frame(settings, &mut continuity, n, &r, &translations[j], |e| {
-            out.put(n, e);
-        })?;
+    let mut r_buffer = [Matrix3::zeros(); CHUNK];
+    let mut t_buffer = [Vector3::zeros(); CHUNK];
+    for first in (0..count).step_by(CHUNK) {
+        let k = CHUNK.min(count - first);
+        for (i, r) in r_buffer[..k].iter_mut().enumerate() {
+            let j = (first + i) * r_step;
+            *r = matrix_from_rows(&rotations[9 * j..9 * j + 9]);
+        }
+        let t = if t_step == 1 {
+            &translations[first..first + k]
+        } else {
+            t_buffer[..k].fill(translations[0]);
+            &t_buffer[..k]
+        };
+        extract_run(
+            settings,
+            &mut continuity,
+            first,
+            &r_buffer[..k],
+            t,
+            |n, e| {
+                out.put(n, e);
+            },
+        )?;
     }
     Ok(())
 }

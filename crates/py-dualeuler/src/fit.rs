@@ -9,7 +9,8 @@ use std::ffi::CString;
 
 use dualeuler::sqp::{SqpError, SqpOptions, SqpStatus, fit_paper};
 use dualeuler_core::{
-    DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions, FitReference,
+    DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
+    FitReference, FrameStatus,
 };
 use nalgebra::{Matrix3, Vector3};
 use numpy::{
@@ -58,6 +59,31 @@ const STATUS_NAMES: [&str; 7] = [
     "stalled",
     "qp_failed",
 ];
+
+impl Status {
+    /// The status of a frame of the core's batch fit.
+    pub(crate) const fn from_frame(status: FrameStatus) -> Self {
+        match status {
+            FrameStatus::Valid => Self::Valid,
+            FrameStatus::TooFewMarkers => Self::TooFewMarkers,
+            FrameStatus::Collinear => Self::Collinear,
+            FrameStatus::Degenerate => Self::Degenerate,
+        }
+    }
+
+    /// A short reason, for messages.
+    pub(crate) const fn describe(self) -> &'static str {
+        match self {
+            Self::Valid => "fitted",
+            Self::TooFewMarkers => "too few markers (fewer than 3 usable)",
+            Self::Collinear => "the usable reference markers are (nearly) collinear",
+            Self::Degenerate => "the markers do not determine a unique rotation",
+            Self::IterationLimit => "the SQP reached its iteration limit",
+            Self::Stalled => "the SQP stalled",
+            Self::QpFailed => "a QP subproblem failed",
+        }
+    }
+}
 
 /// The estimator named by `method=`.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]

@@ -1,25 +1,31 @@
 //! `dual_euler_angles`: the measurement chain marker fit → dual Euler angles in one pass.
 //!
-//! Each frame is fitted ([`Fitter::fit`]) and extracted ([`extract_frame`]) in turn, inside one
-//! detached loop, and written straight into the numpy arrays of the `Extraction`: no
-//! intermediate per-frame buffers.
+//! One detached loop fits and extracts the frames and writes the results straight into the
+//! numpy arrays of the `Extraction`: for the closed form [`CHUNK`] frames at a time (the core's
+//! `fit_batch` into stack buffers, then its `extract_each` over each run of valid frames), for
+//! the paper's method frame by frame. No heap buffers beyond the outputs.
 
-use dualeuler_core::{BatchError, DEFAULT_COLLINEARITY_TOLERANCE, ORTHOGONALITY_TOLERANCE};
-use nalgebra::Vector3;
+use std::slice;
+
+use dualeuler_core::{
+    BatchError, BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, FitError as CoreFitError,
+    FitReference, FrameStatus, ORTHOGONALITY_TOLERANCE,
+};
+use nalgebra::{Matrix3, Vector3};
 use pyo3::prelude::*;
 
 use crate::error::batch_error;
 use crate::extraction::{
-    Continuity, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut,
-    default_lock_threshold, extract_frame,
+    CHUNK, Continuity, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut,
+    default_lock_threshold, extract_run,
 };
-use crate::fit::{Failures, FitArgs, Fitter, FrameFailure, frame_fit_error};
+use crate::fit::{Failures, FitArgs, Fitter, FrameFailure, Status, frame_fit_error};
 
 /// Why the loop stopped.
 #[derive(Clone, PartialEq, Debug)]
 enum Stop {
     /// A marker error (an infinite coordinate) in frame `n`.
-    Fit(usize, dualeuler_core::FitError),
+    Fit(usize, CoreFitError),
     /// An extraction error (should not happen: fitted rotations are proper).
     Extract(BatchError),
 }
@@ -30,19 +36,37 @@ fn fit_and_extract(
     settings: &ExtractSettings,
     markers: &[Vector3<f64>],
     m: usize,
+    batched: bool,
+    out: &mut ExtractionOut<'_>,
+) -> Result<Failures, Stop> {
+    match fitter {
+        Fitter::ClosedForm(reference) if batched => {
+            fit_and_extract_chunks(reference, settings, markers, m, out)
+        }
+        _ => fit_and_extract_frames(fitter, settings, markers, m, out),
+    }
+}
+
+/// [`fit_and_extract`] frame by frame (the paper's method, and a single frame, whose error
+/// message is the core's).
+fn fit_and_extract_frames(
+    fitter: &Fitter<'_>,
+    settings: &ExtractSettings,
+    markers: &[Vector3<f64>],
+    m: usize,
     out: &mut ExtractionOut<'_>,
 ) -> Result<Failures, Stop> {
     let mut continuity = Continuity::new(settings.continuous);
     let mut failures = Failures::default();
     for (n, frame) in markers.chunks_exact(m).enumerate() {
         match fitter.fit(frame, None) {
-            Ok(fit) => extract_frame(
+            Ok(fit) => extract_run(
                 settings,
                 &mut continuity,
                 n,
-                &fit.rotation,
-                &fit.translation,
-                |e| out.put(n, e),
+                slice::from_ref(&fit.rotation),
+                slice::from_ref(&fit.translation),
+                |n, e| out.put(n, e),
             )
             .map_err(Stop::Extract)?,
             Err(FrameFailure::Flagged(status, message)) => {
@@ -50,6 +74,64 @@ fn fit_and_extract(
                 failures.add(n, status, message);
             }
             Err(FrameFailure::Fatal(e)) => return Err(Stop::Fit(n, e)),
+        }
+    }
+    Ok(failures)
+}
+
+/// [`fit_and_extract`] for the closed form, [`CHUNK`] frames at a time: the core's
+/// `fit_batch` into stack buffers, then `extract_each` over each run of valid frames.
+fn fit_and_extract_chunks(
+    reference: &FitReference<'_, f64>,
+    settings: &ExtractSettings,
+    markers: &[Vector3<f64>],
+    m: usize,
+    out: &mut ExtractionOut<'_>,
+) -> Result<Failures, Stop> {
+    let mut continuity = Continuity::new(settings.continuous);
+    let mut failures = Failures::default();
+    let mut rotations = [Matrix3::zeros(); CHUNK];
+    let mut translations = [Vector3::zeros(); CHUNK];
+    let mut rms = [0.0; CHUNK];
+    let mut status = [FrameStatus::Valid; CHUNK];
+    for (c, block) in markers.chunks(CHUNK * m).enumerate() {
+        let (first, k) = (c * CHUNK, block.len() / m);
+        reference
+            .fit_batch(
+                block,
+                BatchOutput {
+                    rotations: &mut rotations[..k],
+                    translations: &mut translations[..k],
+                    rms: &mut rms[..k],
+                    status: &mut status[..k],
+                    residuals: None,
+                },
+            )
+            .map_err(|e| match e {
+                CoreFitError::NotFinite { index, .. } => Stop::Fit(first + index / m, e),
+                other => Stop::Fit(first, other),
+            })?;
+        let mut start = 0;
+        while start < k {
+            let end = status[start..k]
+                .iter()
+                .position(|s| !s.is_valid())
+                .map_or(k, |p| start + p);
+            extract_run(
+                settings,
+                &mut continuity,
+                first + start,
+                &rotations[start..end],
+                &translations[start..end],
+                |n, e| out.put(n, e),
+            )
+            .map_err(Stop::Extract)?;
+            if end < k {
+                let failed = Status::from_frame(status[end]);
+                out.put_invalid(first + end);
+                failures.add(first + end, failed, failed.describe().to_owned());
+            }
+            start = end + 1;
         }
     }
     Ok(failures)
@@ -148,7 +230,7 @@ pub(crate) fn dual_euler_angles_py<'py>(
     let markers = args.markers.vectors()?;
     let arrays = ExtractionArrays::new(py, count, batched);
     let (result, overflow) = arrays.fill(settings.unit, |out| {
-        fit_and_extract(&fitter, &settings, markers, m, out)
+        fit_and_extract(&fitter, &settings, markers, m, batched, out)
     })?;
     let failures = result.map_err(|stop| match stop {
         Stop::Fit(n, e) => frame_fit_error(n, &e, batched),

@@ -212,3 +212,24 @@ def test_shapes(n: int | None, m: int, seed: int) -> None:
     assert report.residuals.shape == lead + (m,)
     R_hat, S = report.dual_matrix
     assert R_hat.shape == S.shape == lead + (3, 3)
+
+
+def test_chunk_boundaries(rng: np.random.Generator) -> None:
+    # the closed form runs in chunks of 256 frames: invalid frames at and around the chunk
+    # edges, continuity across them, and errors indexed over the whole batch
+    markers = noisy_frames(rng, 700)
+    bad = [0, 255, 256, 257, 511, 512, 699]
+    markers[bad, :2] = np.nan
+    with pytest.warns(dualeuler.FitWarning, match=r"7 of 700 frames .*first at frame 0"):
+        result = dualeuler.dual_euler_angles(REFERENCE, markers, "zxz")
+    with pytest.warns(dualeuler.FitWarning):
+        R, t = dualeuler.fit(REFERENCE, markers)
+    good = np.setdiff1d(np.arange(700), bad)
+    expected = dualeuler.extract("zxz", R[good], t[good], continuous=True)
+    np.testing.assert_array_equal(result.valid, np.isin(np.arange(700), good))
+    np.testing.assert_allclose(result.angles[good], expected.angles, atol=1e-12)
+    np.testing.assert_allclose(result.translations[good], expected.translations, atol=1e-9)
+    assert np.isnan(result.angles[bad]).all()
+    markers[600, 3, 2] = -np.inf
+    with pytest.raises(dualeuler.NonFiniteError, match=r"\(frame 600"):
+        dualeuler.dual_euler_angles(REFERENCE, markers)
