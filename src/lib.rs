@@ -6,23 +6,15 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod demo;
+pub mod gimbal;
 
 /// The README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
-/// The `dualeuler` command's help text.
-pub const USAGE: &str = "\
-usage: dualeuler [demo]
-
-  demo   print the dual Euler angles of a sample motion in all 24 conventions (default)
-
-Conventions: x_F = R x_M + t; millimetres and radians inside (degrees in tables); sequences as
-scipy strings, upper case intrinsic (moving axes, the paper's choice: ZYX = z, y', x''), lower
-case extrinsic (fixed axes). Each dual angle θ + εd is a rotation θ about and a translation d
-along one axis.";
 pub use dualeuler_core as core;
 pub mod anatomy;
 pub mod ankle;

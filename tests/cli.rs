@@ -1,0 +1,231 @@
+//! The `dualeuler` program as a user runs it: help, error paths and their exit codes, the gimbal
+//! table, and emulate → record → replay.
+
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+fn dualeuler(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dualeuler"))
+        .args(args)
+        .output()
+        .expect("the dualeuler binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dualeuler-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn help_explains_the_conventions() {
+    let out = dualeuler(&["--help"]);
+    assert!(out.status.success());
+    let help = text(&out.stdout);
+    for needle in [
+        "ZYX",
+        "y′",
+        "x″",
+        "intrinsic",
+        "millimetres",
+        "θ + εd",
+        "gimbal",
+        "emulate",
+        "record",
+        "replay",
+        "demo",
+        "ankle",
+    ] {
+        assert!(help.contains(needle), "--help lacks {needle:?}:\n{help}");
+    }
+    // no subcommand: the help, and a usage error
+    let none = dualeuler(&[]);
+    assert_eq!(none.status.code(), Some(2));
+    assert!(text(&none.stderr).contains("Usage"));
+}
+
+#[test]
+fn bad_arguments_exit_with_2() {
+    for args in [
+        &["gimbal", "--noise", "loud"][..],
+        &["gimbal", "--records-per-step", "0"],
+        &["frobnicate"],
+        &["ankle"],
+    ] {
+        let out = dualeuler(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert!(!text(&out.stderr).is_empty());
+    }
+    let dir = scratch("format");
+    let out = dualeuler(&[
+        "record",
+        "--port",
+        "/dev/null",
+        "--out",
+        dir.join("x.bin").to_str().unwrap(),
+        "--format",
+        "holograms",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("unknown record format \"holograms\""));
+}
+
+#[test]
+fn missing_port_exits_with_4() {
+    let dir = scratch("port");
+    let out_file = dir.join("x.bin");
+    for args in [
+        vec![
+            "record",
+            "--port",
+            "/dev/no-such-flock",
+            "--out",
+            out_file.to_str().unwrap(),
+        ],
+        vec!["gimbal", "--port", "/dev/no-such-flock"],
+    ] {
+        let out = dualeuler(&args);
+        assert_eq!(out.status.code(), Some(4), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.contains("port /dev/no-such-flock"), "{err}");
+        assert!(err.contains("caused by"), "{err}");
+    }
+    assert!(!out_file.exists());
+}
+
+#[test]
+fn bad_capture_files_exit_with_3() {
+    let dir = scratch("replay");
+    let missing = dir.join("missing.bin");
+    let out = dualeuler(&["replay", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(
+        text(&out.stderr).contains("cannot use"),
+        "{}",
+        text(&out.stderr)
+    );
+    // a .bin whose sidecar is not a capture header
+    let junk = dir.join("junk.bin");
+    std::fs::write(&junk, [0x80u8, 1, 2, 3]).unwrap();
+    std::fs::write(dir.join("junk.meta"), "this is not a sidecar\n").unwrap();
+    let out = dualeuler(&["replay", junk.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("junk.bin"));
+}
+
+#[test]
+fn gimbal_without_noise_prints_table_1() {
+    let dir = scratch("gimbal");
+    let csv = dir.join("steps.csv");
+    let out = dualeuler(&[
+        "gimbal",
+        "--noise",
+        "none",
+        "--every",
+        "17",
+        "--records-per-step",
+        "2",
+        "--initial-records",
+        "5",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}\n{stdout}", text(&out.stderr));
+    assert!(stdout.contains("Table 1"), "{stdout}");
+    assert!(stdout.contains("7 steps"), "{stdout}");
+    // the paper's values beside ours, both estimators
+    for needle in [
+        "0.41 ± 0.06°",
+        "0.87 ± 0.08 mm",
+        "0.38 ± 0.03 mm",
+        "closed form",
+        "paper's SQP",
+    ] {
+        assert!(stdout.contains(needle), "{needle}: {stdout}");
+    }
+    // six rows of ours (3 dual angles × rotation/translation), each below the word resolution
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.contains("Rotation") || l.contains("Translation"))
+        .collect();
+    assert_eq!(rows.len(), 6);
+    for row in rows {
+        let parts: Vec<&str> = row.split('±').collect();
+        let means: Vec<f64> = parts[..parts.len() - 1]
+            .iter()
+            .filter_map(|part| part.split_whitespace().last()?.parse().ok())
+            .collect();
+        // [paper, closed form, SQP]
+        assert_eq!(means.len(), 3, "{row}");
+        assert!(means[1] < 0.2 && means[2] < 0.2, "{row}");
+    }
+    // one CSV line per step and estimator, prescribed angles of the protocol
+    let csv = std::fs::read_to_string(csv).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 7);
+    let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first[0], "closed-form");
+    assert!((first[3].parse::<f64>().unwrap() + 40.0).abs() < 1e-9);
+}
+
+#[test]
+fn emulate_record_replay() {
+    let dir = scratch("capture");
+    let bin = dir.join("session.bin");
+    let mut emulator = Command::new(env!("CARGO_BIN_EXE_dualeuler"))
+        .args(["emulate", "--seconds", "60", "--noise", "none"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut path = String::new();
+    BufReader::new(emulator.stdout.take().unwrap())
+        .read_line(&mut path)
+        .unwrap();
+    let path = path.trim().to_string();
+    assert!(path.starts_with("/dev/"), "{path}");
+    let record = dualeuler(&[
+        "record",
+        "--port",
+        &path,
+        "--out",
+        bin.to_str().unwrap(),
+        "--count",
+        "40",
+    ]);
+    emulator.kill().unwrap();
+    emulator.wait().unwrap();
+    assert!(record.status.success(), "{}", text(&record.stderr));
+    assert!(text(&record.stderr).contains("captured 40 records"));
+    let replay = dualeuler(&["replay", bin.to_str().unwrap()]);
+    assert!(replay.status.success(), "{}", text(&replay.stderr));
+    let summary = text(&replay.stdout);
+    // the 40 records and those still in flight when the stream stopped
+    assert!(
+        summary.contains(" 0 framing errors, 0 bytes dropped"),
+        "{summary}"
+    );
+    // the emulated sensor sits on the gimbal at its initial position: (235, 0, 125) mm
+    let bird = summary.lines().last().unwrap();
+    let cells: Vec<f64> = bird
+        .split_whitespace()
+        .filter_map(|c| c.parse().ok())
+        .collect();
+    assert!((40.0..50.0).contains(&cells[1]), "{bird}");
+    assert!(
+        (cells[5] - 235.0).abs() < 0.2 && cells[6].abs() < 0.2 && (cells[7] - 125.0).abs() < 0.2,
+        "{bird}"
+    );
+}
