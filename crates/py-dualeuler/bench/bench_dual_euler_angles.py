@@ -42,13 +42,17 @@ import dualeuler  # noqa: E402
 Floats = npt.NDArray[np.float64]
 
 
-def median_seconds(f: Callable[[], object], repeats: int) -> float:
-    times = []
+def median_seconds(f: Callable[[], object], repeats: int) -> tuple[float, float]:
+    """Median wall-clock and median CPU (process) seconds of `repeats` calls. On a shared
+    machine the CPU time is the fairer single-core figure: it excludes the time other
+    processes hold the core."""
+    wall, cpu = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         f()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def numpy_svd_fit(reference: Floats, markers: Floats) -> tuple[Floats, Floats]:
@@ -112,7 +116,7 @@ def main() -> None:
         scipy_subset_s = median_seconds(
             lambda: scipy_loop_fit(reference, markers[:k]), max(1, args.repeats // 2)
         )
-        scipy_s = scipy_subset_s * n / k
+        scipy_s = (scipy_subset_s[0] * n / k, scipy_subset_s[1] * n / k)
 
         r_np, t_np = numpy_svd_fit(reference, markers)
         extract_s = median_seconds(lambda: dualeuler.extract(seq, r_np, t_np), args.repeats)
@@ -139,11 +143,21 @@ def main() -> None:
         ("dualeuler.extract(..., continuous=True)", extract_cont_s),
         ("scipy Rotation.from_matrix(R).as_euler(seq)", scipy_euler_s),
     ]
-    for name, s in rows:
-        print(f"  {name:<50} {s * 1e3:10.1f} ms  {n / s / 1e6:8.3f} Mframes/s")
-    print(f"ratio numpy batched SVD / dual_euler_angles: {numpy_s / ours_s:7.1f}x")
-    print(f"ratio scipy loop / dual_euler_angles:        {scipy_s / ours_s:7.1f}x")
-    print(f"ratio scipy as_euler / extract:              {scipy_euler_s / extract_s:7.1f}x")
+    print(f"  {'':<50} {'wall':>10}     {'wall':>8}             {'CPU':>10}     {'CPU':>8}")
+    for name, (wall, cpu) in rows:
+        print(
+            f"  {name:<50} {wall * 1e3:10.1f} ms  {n / wall / 1e6:8.3f} Mframes/s"
+            f"  {cpu * 1e3:10.1f} ms  {n / cpu / 1e6:8.3f} Mframes/s"
+        )
+    for label, theirs_s, mine_s in [
+        ("numpy batched SVD / dual_euler_angles", numpy_s, ours_s),
+        ("scipy loop / dual_euler_angles", scipy_s, ours_s),
+        ("scipy as_euler / extract", scipy_euler_s, extract_s),
+    ]:
+        print(
+            f"ratio {label:<40} wall {theirs_s[0] / mine_s[0]:7.1f}x"
+            f"   CPU {theirs_s[1] / mine_s[1]:7.1f}x"
+        )
     print(f"max |angle difference| to numpy SVD + scipy as_euler: {diff:.2e} rad")
     print(
         "load average (1, 5, 15 min) before: "
