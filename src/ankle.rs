@@ -77,6 +77,7 @@ use nalgebra::{
 use crate::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_frame};
 use crate::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
 use crate::smooth::{SmoothError, SplineOptions, smooth_trajectory};
+use crate::sqp::{SqpOptions, fit_paper};
 
 /// The measurement rate of the emulated Flock, Hz (the paper's 103 Hz).
 pub const RATE_HZ: f64 = 103.3;
@@ -161,6 +162,15 @@ pub enum AnkleError {
         /// How many.
         count: usize,
     },
+    /// The paper's SQP estimator failed or did not converge on a frame.
+    Sqp {
+        /// The trial.
+        trial: String,
+        /// The frame.
+        frame: usize,
+        /// Why.
+        message: String,
+    },
     /// The dual Euler extraction failed.
     Extract(String),
 }
@@ -183,6 +193,11 @@ impl fmt::Display for AnkleError {
             Self::InvalidFrames { trial, count } => {
                 write!(f, "{trial}: {count} frames could not be fitted")
             }
+            Self::Sqp {
+                trial,
+                frame,
+                message,
+            } => write!(f, "{trial} frame {frame}: paper estimator: {message}"),
             Self::Extract(e) => write!(f, "dual Euler extraction: {e}"),
         }
     }
@@ -1013,9 +1028,20 @@ pub fn calibrate(
     })
 }
 
+/// Which estimator fits the foot markers (`conventions.md` §7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FitMethod {
+    /// The closed form (default).
+    ClosedForm,
+    /// The paper's SQP estimator ([`crate::sqp::fit_paper`]), started from the closed form.
+    Paper(SqpOptions),
+}
+
 /// Options of the pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnkleOptions {
+    /// The estimator. Default: [`FitMethod::ClosedForm`].
+    pub method: FitMethod,
     /// Smoothing of the foot-marker coordinates before the fit (the paper's GCV spline by
     /// default); `None` fits the raw coordinates.
     pub smoothing: Option<SplineOptions>,
@@ -1028,6 +1054,7 @@ pub struct AnkleOptions {
 impl Default for AnkleOptions {
     fn default() -> Self {
         Self {
+            method: FitMethod::ClosedForm,
             smoothing: Some(SplineOptions::default()),
             pivot: PivotOptions::default(),
             fit: FitOptions::default(),
@@ -1123,6 +1150,33 @@ pub fn trial_angles(
             trial: name.to_string(),
             count: frames - summary.valid,
         });
+    }
+    if let FitMethod::Paper(sqp) = &options.method {
+        for k in 0..frames {
+            let report =
+                fit_paper(&reference, &current[k * m..(k + 1) * m], sqp).map_err(|error| {
+                    AnkleError::Sqp {
+                        trial: name.to_string(),
+                        frame: k,
+                        message: error.to_string(),
+                    }
+                })?;
+            if !report.status.is_converged() {
+                return Err(AnkleError::Sqp {
+                    trial: name.to_string(),
+                    frame: k,
+                    message: format!("not converged: {:?}", report.status),
+                });
+            }
+            rotations[k] = report.rotation();
+            translations[k] = report.translation();
+            let residual2: f64 = reference
+                .iter()
+                .zip(&current[k * m..(k + 1) * m])
+                .map(|(r0, r)| (r - (rotations[k] * r0 + translations[k])).norm_squared())
+                .sum();
+            rms[k] = (residual2 / m as f64).sqrt();
+        }
     }
     let blank = DualEulerExtraction {
         angles: DualEulerAngles::from_parts(Sequence::ZYX, [0.0; 3], [0.0; 3]),

@@ -4,10 +4,12 @@
 use std::path::{Path, PathBuf};
 
 use dualeuler::ankle::{
-    AnkleError, AnkleOptions, DEFAULT_SEED, Manifest, StudyData, StudyResult, Subject, TrialScript,
-    record_study, run_study,
+    AnkleError, AnkleOptions, DEFAULT_SEED, FitMethod, Manifest, SensorCycles, StudyData,
+    StudyResult, Subject, TrialScript, calibrate, record_study, run_study, sensor_cycles,
+    trial_angles,
 };
 use dualeuler::figures::{FigureError, write_ankle_outputs};
+use dualeuler::sqp::SqpOptions;
 use fob_driver::emulator::NoiseModel;
 
 fn scratch(name: &str) -> PathBuf {
@@ -152,6 +154,52 @@ fn embedded_study_is_within_the_papers_accuracy() {
     let (_, rms_raw) = errors(&raw);
     eprintln!("manual noise, raw: rms {rms_raw:.3?}");
     assert!(rms_raw.iter().sum::<f64>() > rms.iter().sum::<f64>());
+}
+
+#[test]
+fn papers_estimator_gives_the_same_angles_as_the_closed_form_within_the_noise() {
+    // the SQP fit takes ~0.1–0.5 s a frame in a debug build: every 10th cycle of trial 1
+    let data = StudyData::embedded().unwrap();
+    let m = &data.manifest;
+    let digitise = sensor_cycles(&m.digitise, &data.digitise, m.birds).unwrap();
+    let calibration = calibrate(m, &digitise, &AnkleOptions::default().pivot).unwrap();
+    let full = sensor_cycles("trial1", &data.trials[0], m.birds).unwrap();
+    let cycles = SensorCycles {
+        rate_hz: full.rate_hz / 10.0,
+        poses: full.poses.iter().step_by(10).copied().collect(),
+        truncated: false,
+    };
+    let run = |method| {
+        let options = AnkleOptions {
+            method,
+            ..AnkleOptions::default()
+        };
+        trial_angles("trial1", &calibration, &cycles, &options).unwrap()
+    };
+    let closed = run(FitMethod::ClosedForm);
+    let paper = run(FitMethod::Paper(SqpOptions::default()));
+    let script = TrialScript::standard()[0];
+    let (mut largest, mut worst_paper) = ([0.0f64; 2], [0.0f64; 2]);
+    for (ra, rb) in closed.rows.iter().zip(&paper.rows) {
+        let truth = script.truth(ra.time_s);
+        let (a, d) = (truth.angles().map(f64::to_degrees), truth.displacements());
+        for i in 0..3 {
+            largest[0] = largest[0].max((ra.angles_deg[i] - rb.angles_deg[i]).abs());
+            largest[1] = largest[1].max((ra.displacements_mm[i] - rb.displacements_mm[i]).abs());
+            worst_paper[0] = worst_paper[0].max((rb.angles_deg[i] - a[i]).abs());
+            worst_paper[1] = worst_paper[1].max((rb.displacements_mm[i] - d[i]).abs());
+        }
+    }
+    eprintln!(
+        "{} frames: closed form vs paper differ by at most {largest:.3?}, paper vs truth \
+         {worst_paper:.3?} (deg, mm)",
+        paper.rows.len()
+    );
+    assert!(largest[0] < 0.5 && largest[1] < 1.0, "{largest:?}");
+    assert!(
+        worst_paper[0] < 1.5 && worst_paper[1] < 2.0,
+        "{worst_paper:?}"
+    );
 }
 
 #[test]
