@@ -138,7 +138,7 @@ fn cold_start_converges_on_many_random_frames() {
     let mut rng = Rng(2002);
     let (mut reached, mut total) = (0, 0);
     // 150 frames in release builds, fewer in (slow) debug builds
-    let frames = if cfg!(debug_assertions) { 48 } else { 150 };
+    let frames = if cfg!(debug_assertions) { 24 } else { 150 };
     for k in 0..frames {
         let markers = 3 + k % 6;
         let offset = if k % 2 == 0 {
@@ -260,7 +260,7 @@ fn vector(scale: f64) -> impl Strategy<Value = Vector3<f64>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    #![proptest_config(ProptestConfig::with_cases(if cfg!(debug_assertions) { 16 } else { 64 }))]
     #[test]
     fn noise_free_both_fitters_recover_the_motion_and_agree(
         axis in unit_vector(), angle in 0.0..=std::f64::consts::PI, t in vector(500.0),
