@@ -21,10 +21,11 @@ use crate::gimbal::{
     Reference, Step, StepResult,
 };
 use crate::sqp::SqpOptions;
+use crate::{ankle, figures, markers};
 
 /// The conventions, printed by `dualeuler --help`.
 pub const CONVENTIONS: &str = "\
-Conventions (Ying & Kim 2002; docs: /work/shared/conventions.md):
+Conventions (Ying & Kim 2002; the full contract is docs/conventions.md):
   A pose maps x_F = R x_M + t (moving segment M in fixed segment F); column vectors.
   Dual Euler angles: three successive screw motions, each a dual angle θ + εd = a rotation θ
   about and a translation d along one axis. The paper's sequence is ZYX: intrinsic (moving
@@ -34,10 +35,7 @@ Conventions (Ying & Kim 2002; docs: /work/shared/conventions.md):
   Flock of Birds: positions in mm in the transmitter frame, orientation sensor → transmitter.
 
 Exit codes: 0 success, 2 bad arguments, 3 unreadable or invalid input file, 4 serial port or
-device failure, 5 analysis failure, 6 output file not writable.
-
-Planned commands (not available yet): `ankle` (the ankle joint complex, Figs. 5–6) and
-`angles` (dual Euler angles of recorded motions).";
+device failure, 5 analysis failure, 6 output file not writable.";
 
 /// The `dualeuler` command line.
 #[derive(Parser, Debug)]
@@ -60,6 +58,16 @@ pub struct Cli {
 pub enum Command {
     /// Reproduce Table 1 (Section 3.1): the gimbal accuracy test through the Flock of Birds
     /// (the emulator on a pseudo-terminal unless --port names a real Flock), both estimators.
+    ///
+    /// Three nested frames on 1.2 mm/turn threads turn about z (frame 1, on the base), y′
+    /// (frame 2, on frame 1) and x″ (frame 3, on frame 2): the ZYX dual Euler angles of frame 3
+    /// relative to its initial pose are the three screws θ + εd, d = 1.2 mm · (k + θ/360°) after
+    /// k whole turns. Protocol: θ = −40° … 40° in 5° steps at k = 0 … 6 turns (initial
+    /// translations 0 … 7.2 mm). At each step a fresh stream of the sensor on frame 3 is
+    /// recorded; four points fixed on frame 3 are computed from each record, fitted against
+    /// their initial positions (closed form, and the paper's SQP), and the ZYX dual Euler angles
+    /// extracted. Error: |θ̂ − θ| (degrees) and |d̂ − d| (mm) per dual angle and step; the table
+    /// gives mean ± s.d. over all steps beside the paper's Table 1.
     Gimbal(GimbalArgs),
     /// Run the Flock of Birds emulator on a pseudo-terminal and print its path.
     Emulate(EmulateArgs),
@@ -67,6 +75,16 @@ pub enum Command {
     Record(RecordArgs),
     /// Decode a capture and print a summary of its records.
     Replay(ReplayArgs),
+    /// The ankle study (Sections 3.2–4): landmarks by stylus pivoting, three
+    /// dorsiflexion–plantarflexion trials through the Flock, the ZYX dual Euler angles of the
+    /// foot relative to the shank as a CSV and Figs. 5–6 as PNG (matplotlib). Default input:
+    /// the embedded captures (data/ankle, recorded through the emulator with the manual's
+    /// noise); --captures reads a study directory, --record makes a new one first.
+    Ankle(AnkleArgs),
+    /// The ZYX dual Euler angles of the foot relative to the shank for a whole optical trial
+    /// (.c3d, .trc, .csv): the named clusters are fitted to their reference-frame
+    /// configuration (closed form); frames missing markers are invalid (NaN, valid = 0).
+    Angles(AnglesArgs),
     /// The dual Euler angles of a sample motion in all 24 conventions.
     Demo,
 }
@@ -111,6 +129,10 @@ pub struct GimbalArgs {
     /// Records kept at each step (one fresh stream per step; the fit averages them).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub records_per_step: u32,
+    /// Records dropped at the start of each step's stream (the reading settles; see
+    /// `dualeuler::gimbal::acquire`).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=1000))]
+    pub settle_records: u32,
     /// Records kept at the initial position.
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub initial_records: u32,
@@ -184,6 +206,90 @@ pub struct ReplayArgs {
     pub file: PathBuf,
 }
 
+/// The marker-fit estimator of `ankle`.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodArg {
+    /// The closed form.
+    ClosedForm,
+    /// The paper's SQP estimator (slow: about 0.01 s a frame in a release build).
+    Paper,
+}
+
+/// Arguments of `ankle`.
+#[derive(Args, Debug)]
+pub struct AnkleArgs {
+    /// A study directory (study.txt and the captures it names) instead of the embedded one.
+    #[arg(long)]
+    pub captures: Option<PathBuf>,
+    /// Record a new study through the emulator into this directory, then analyse it.
+    #[arg(long, conflicts_with = "captures")]
+    pub record: Option<PathBuf>,
+    /// Noise of a study made with --record.
+    #[arg(long, value_enum, default_value_t = Noise::Manual)]
+    pub noise: Noise,
+    /// Emulator seed of a study made with --record.
+    #[arg(long, default_value_t = ankle::DEFAULT_SEED)]
+    pub seed: u64,
+    /// The marker-fit estimator.
+    #[arg(long, value_enum, default_value_t = MethodArg::ClosedForm)]
+    pub method: MethodArg,
+    /// Fit the raw foot-marker coordinates (no GCV smoothing spline).
+    #[arg(long)]
+    pub no_smoothing: bool,
+    /// Directory for the CSV and the figures.
+    #[arg(long, default_value = "ankle-out")]
+    pub out: PathBuf,
+    /// Python with matplotlib for the figures (scripts/venv.sh prints one).
+    #[arg(long, default_value = "python3")]
+    pub python: PathBuf,
+    /// Write the CSV only.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// The leg of `angles --landmarks`.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SideArg {
+    /// Right leg.
+    Right,
+    /// Left leg.
+    Left,
+}
+
+/// Arguments of `angles`.
+#[derive(Args, Debug)]
+pub struct AnglesArgs {
+    /// The marker file: .c3d, .trc or .csv (time_s,NAME_x,NAME_y,NAME_z,… in mm).
+    pub file: PathBuf,
+    /// Shank markers (at least three), comma-separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub shank: Vec<String>,
+    /// Foot markers (at least three), comma-separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub foot: Vec<String>,
+    /// Markers on MM,LM,HF,TT: the anatomical frame of Section 3.3 at the reference frame.
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["origin", "axes"])]
+    pub landmarks: Vec<String>,
+    /// The leg, for --landmarks.
+    #[arg(long, value_enum, default_value_t = SideArg::Right)]
+    pub side: SideArg,
+    /// Lab axes with the origin at the centroid of these markers (default: the foot markers).
+    #[arg(long, value_delimiter = ',', conflicts_with = "axes")]
+    pub origin: Vec<String>,
+    /// Axes from three markers ORIGIN,X,Y (X towards X, Y towards Y, Z = X × Y).
+    #[arg(long, value_delimiter = ',')]
+    pub axes: Vec<String>,
+    /// The reference frame (default: the first frame with every named marker).
+    #[arg(long)]
+    pub reference_frame: Option<usize>,
+    /// Sampling rate, Hz, of a CSV without a time column.
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Write the table to this file instead of stdout.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
 /// What can go wrong in a command; each kind has its own exit code ([`CliError::exit_code`]).
 #[derive(Debug)]
 pub enum CliError {
@@ -205,6 +311,17 @@ pub enum CliError {
     },
     /// The gimbal test failed.
     Gimbal(GimbalError),
+    /// The ankle study failed.
+    Ankle(ankle::AnkleError),
+    /// The figures could not be drawn (the CSV was written unless the error says otherwise).
+    Figures(figures::FigureError),
+    /// A marker file or its analysis failed.
+    Markers {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: markers::MarkerError,
+    },
     /// An output file could not be written.
     Output {
         /// The file.
@@ -224,6 +341,26 @@ impl CliError {
             Self::Input { .. } => 3,
             Self::Port { .. } | Self::Gimbal(GimbalError::Driver(_)) => 4,
             Self::Gimbal(_) => 5,
+            Self::Ankle(
+                ankle::AnkleError::Io { .. }
+                | ankle::AnkleError::Manifest { .. }
+                | ankle::AnkleError::Capture(_)
+                | ankle::AnkleError::BadSession { .. },
+            ) => 3,
+            Self::Ankle(_) => 5,
+            Self::Figures(_) => 6,
+            Self::Markers { source, .. } => match source {
+                markers::MarkerError::Io { .. }
+                | markers::MarkerError::C3d(_)
+                | markers::MarkerError::Parse { .. }
+                | markers::MarkerError::Units(_)
+                | markers::MarkerError::UnknownFormat(_)
+                | markers::MarkerError::Rate(_) => 3,
+                markers::MarkerError::UnknownMarker(_)
+                | markers::MarkerError::TooFewMarkers { .. }
+                | markers::MarkerError::ReferenceOutOfRange { .. } => 2,
+                _ => 5,
+            },
             Self::Output { .. } => 6,
         }
     }
@@ -236,6 +373,9 @@ impl std::fmt::Display for CliError {
             Self::Input { path, source } => write!(f, "cannot use {}: {source}", path.display()),
             Self::Port { path, source } => write!(f, "port {path}: {source}"),
             Self::Gimbal(e) => write!(f, "gimbal test: {e}"),
+            Self::Ankle(e) => write!(f, "ankle study: {e}"),
+            Self::Figures(e) => write!(f, "figures: {e}"),
+            Self::Markers { path, source } => write!(f, "{}: {source}", path.display()),
             Self::Output { path, source } => write!(f, "cannot write {}: {source}", path.display()),
         }
     }
@@ -247,6 +387,9 @@ impl std::error::Error for CliError {
             Self::Argument(_) => None,
             Self::Input { source, .. } | Self::Port { source, .. } => Some(source),
             Self::Gimbal(e) => Some(e),
+            Self::Ankle(e) => Some(e),
+            Self::Figures(e) => Some(e),
+            Self::Markers { source, .. } => Some(source),
             Self::Output { source, .. } => Some(source),
         }
     }
@@ -268,6 +411,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Emulate(args) => run_emulate(&args),
         Command::Record(args) => run_record(&args),
         Command::Replay(args) => run_replay(&args),
+        Command::Ankle(args) => run_ankle(&args),
+        Command::Angles(args) => run_angles(&args),
         Command::Demo => {
             print!("{}", crate::demo::sample_motion_table());
             Ok(())
@@ -356,6 +501,7 @@ fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
                     &steps,
                     args.initial_records as usize,
                     args.records_per_step as usize,
+                    args.settle_records as usize,
                     &mut |step| {
                         selector.set(step);
                         Ok(())
@@ -390,6 +536,7 @@ fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
                     &steps,
                     args.initial_records as usize,
                     args.records_per_step as usize,
+                    args.settle_records as usize,
                     &mut |step| prompt_operator(&steps, step),
                     &mut |_| {},
                 )?;
@@ -399,8 +546,8 @@ fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
     let recorded = started.elapsed();
     let (tables, results) = analyse_both(&setup, &acquisition)?;
     println!(
-        "Gimbal accuracy test (Ying & Kim 2002, Section 3.1): {} steps ({}), {} records per step, \
-         {} at the initial position; {source}; sensor {:.0} mm from the transmitter at the initial \
+        "Gimbal accuracy test (Ying & Kim 2002, Section 3.1): {} steps ({}), records per step: {}, \
+         at the initial position: {}; {source}; sensor {:.0} mm from the transmitter at the initial \
          position; recorded in {:.1} s, fitted in {:.1} s.",
         steps.len(),
         match kind {
@@ -633,5 +780,159 @@ fn run_replay(args: &ReplayArgs) -> Result<(), CliError> {
         }
     );
     print!("{}", records_summary(&out.records));
+    Ok(())
+}
+
+impl From<ankle::AnkleError> for CliError {
+    fn from(e: ankle::AnkleError) -> Self {
+        Self::Ankle(e)
+    }
+}
+
+fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    })
+}
+
+fn run_ankle(args: &AnkleArgs) -> Result<(), CliError> {
+    let data = match (&args.record, &args.captures) {
+        (Some(dir), _) => {
+            ankle::record_study(
+                dir,
+                &ankle::Subject::standard(),
+                &ankle::TrialScript::standard(),
+                args.noise.model(),
+                args.seed,
+            )?;
+            eprintln!("recorded a study into {}", dir.display());
+            ankle::StudyData::open(dir)?
+        }
+        (None, Some(dir)) => ankle::StudyData::open(dir)?,
+        (None, None) => ankle::StudyData::embedded()?,
+    };
+    let options = ankle::AnkleOptions {
+        method: match args.method {
+            MethodArg::ClosedForm => ankle::FitMethod::ClosedForm,
+            MethodArg::Paper => ankle::FitMethod::Paper(SqpOptions::default()),
+        },
+        smoothing: (!args.no_smoothing).then(crate::smooth::SplineOptions::default),
+        ..ankle::AnkleOptions::default()
+    };
+    let result = ankle::run_study(&data, &options)?;
+    println!(
+        "Ankle study (Ying & Kim 2002, Sections 3.2-4): digitised points (transmitter frame, mm)"
+    );
+    for (point, cal) in &result.calibration.pivots {
+        let p = cal.landmark;
+        println!(
+            "  {:<7} {:>9.2} {:>9.2} {:>9.2}   pivot rms {:.3} mm",
+            point.name, p.x, p.y, p.z, cal.rms_residual
+        );
+    }
+    println!("ZYX dual Euler angles of the foot relative to the shank, ranges (deg, mm):");
+    for t in &result.trials {
+        let mut line = format!("  {:<7} {:>4} frames", t.name, t.rows.len());
+        for (k, name) in ["θz", "θy", "θx", "dz", "dy", "dx"].iter().enumerate() {
+            let (lo, hi) = extent(t.rows.iter().map(|r| {
+                if k < 3 {
+                    r.angles_deg[k]
+                } else {
+                    r.displacements_mm[k - 3]
+                }
+            }));
+            line.push_str(&format!("  {name} {lo:.1}…{hi:.1}"));
+        }
+        println!("{line}");
+    }
+    if args.no_figures {
+        let csv = args.out.join(figures::CSV_FILE);
+        let output = |source| CliError::Output {
+            path: csv.clone(),
+            source,
+        };
+        std::fs::create_dir_all(&args.out).map_err(output)?;
+        std::fs::write(&csv, result.to_csv()).map_err(output)?;
+        println!("wrote {}", csv.display());
+        return Ok(());
+    }
+    let out = figures::write_ankle_outputs(&result, &args.out, &args.python)
+        .map_err(CliError::Figures)?;
+    println!(
+        "wrote {}, {} (Fig. 5) and {} (Fig. 6)",
+        out.csv.display(),
+        out.fig5.display(),
+        out.fig6.display()
+    );
+    Ok(())
+}
+
+fn run_angles(args: &AnglesArgs) -> Result<(), CliError> {
+    let marker_error = |source| CliError::Markers {
+        path: args.file.clone(),
+        source,
+    };
+    let trial = markers::MarkerTrial::load(&args.file, args.rate).map_err(marker_error)?;
+    let frame = if !args.landmarks.is_empty() {
+        let labels: [String; 4] = args.landmarks.clone().try_into().map_err(|_| {
+            CliError::Argument("--landmarks takes four markers: MM,LM,HF,TT".into())
+        })?;
+        markers::SegmentFrame::Landmarks {
+            labels,
+            side: match args.side {
+                SideArg::Right => crate::anatomy::Side::Right,
+                SideArg::Left => crate::anatomy::Side::Left,
+            },
+        }
+    } else if !args.axes.is_empty() {
+        let [origin, x, y]: [String; 3] = args
+            .axes
+            .clone()
+            .try_into()
+            .map_err(|_| CliError::Argument("--axes takes three markers: ORIGIN,X,Y".into()))?;
+        markers::SegmentFrame::Axes { origin, x, y }
+    } else if !args.origin.is_empty() {
+        markers::SegmentFrame::LabAxes {
+            origin: args.origin.clone(),
+        }
+    } else {
+        markers::SegmentFrame::LabAxes {
+            origin: args.foot.clone(),
+        }
+    };
+    let options = markers::RelativeOptions {
+        reference_frame: args.reference_frame,
+        frame,
+        fit: dualeuler_core::FitOptions::default(),
+    };
+    let shank: Vec<&str> = args.shank.iter().map(String::as_str).collect();
+    let foot: Vec<&str> = args.foot.iter().map(String::as_str).collect();
+    let motion =
+        markers::foot_relative_to_shank(&trial, &shank, &foot, &options).map_err(marker_error)?;
+    let valid: Vec<&markers::RelativeRow> = motion.rows.iter().filter(|r| r.valid).collect();
+    let median = |f: &dyn Fn(&markers::RelativeRow) -> f64| {
+        let mut v: Vec<f64> = valid.iter().map(|r| f(r)).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    eprintln!(
+        "{}: {} markers, {} frames at {} Hz; {} frames valid; reference frame {}; median fit \
+         rms shank {:.2} mm, foot {:.2} mm",
+        args.file.display(),
+        trial.labels.len(),
+        trial.frames(),
+        trial.rate_hz,
+        valid.len(),
+        motion.reference_frame,
+        median(&|r| r.shank_rms_mm),
+        median(&|r| r.foot_rms_mm)
+    );
+    match &args.out {
+        Some(path) => std::fs::write(path, motion.to_csv()).map_err(|source| CliError::Output {
+            path: path.clone(),
+            source,
+        })?,
+        None => print!("{}", motion.to_csv()),
+    }
     Ok(())
 }

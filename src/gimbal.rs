@@ -435,18 +435,22 @@ pub fn prepare<T: Transport>(flock: &mut Flock<T>) -> Result<usize, GimbalError>
     Ok(birds.len())
 }
 
-/// Stream `n` records from a freshly started STREAM, then stop (records still in flight are
-/// dropped). Framing errors inside the stream are skipped; port errors end the run.
+/// Stream `n` records from a freshly started STREAM after skipping `settle` records, then stop
+/// (records still in flight are dropped). Framing errors inside the stream are skipped; port
+/// errors end the run.
 fn take_records<T: Transport>(
     flock: &mut Flock<T>,
     n: usize,
+    settle: usize,
     step: Option<usize>,
 ) -> Result<Vec<Isometry3<f64>>, GimbalError> {
     let mut poses = Vec::with_capacity(n);
+    let mut skipped = 0;
     let mut stream = flock.stream()?;
     let mut failure = None;
     for item in stream.by_ref() {
         match item {
+            Ok(_) if skipped < settle => skipped += 1,
             Ok(r) => match record_pose(&r.record) {
                 Some(p) => poses.push(p),
                 None => {
@@ -477,8 +481,16 @@ fn take_records<T: Transport>(
 
 /// Run the protocol on a prepared Flock (one Bird: the sensor on frame 3): for the initial
 /// position and then each step, `set_gimbal` puts the gimbal there (`None` = initial
-/// position), then `records` records of a new STREAM are kept (`initial_records` at the
-/// initial position). `progress` is called after each step with the number of steps done.
+/// position), then a new STREAM starts, its first `settle` records are dropped and the next
+/// `records` are kept (`initial_records` at the initial position). `progress` is called after
+/// each step with the number of steps done.
+///
+/// Why `settle`: the paper recorded once the gimbal was set and the reading steady (the Bird's
+/// DC filter needs a few cycles after a motion). On a loaded host it also protects the
+/// emulator on a pseudo-terminal: if its thread stalls for longer than the driver's 30 ms
+/// stop drain, a record of the previous setting still queued in it is sent after the new
+/// STREAM — as the first record(s) of the new stream. Three records (29 ms at 103 Hz) are
+/// enough for any stall of up to a few hundred milliseconds; the virtual clock needs none.
 ///
 /// This is the only function of the module that does I/O, through the driver's [`Transport`].
 ///
@@ -489,18 +501,19 @@ pub fn acquire<T: Transport>(
     steps: &[Step],
     initial_records: usize,
     records: usize,
+    settle: usize,
     set_gimbal: &mut dyn FnMut(Option<usize>) -> Result<(), GimbalError>,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Acquisition, GimbalError> {
     set_gimbal(None)?;
-    let initial = take_records(flock, initial_records.max(1), None)?;
+    let initial = take_records(flock, initial_records.max(1), settle, None)?;
     let mut out = Acquisition {
         initial,
         steps: Vec::with_capacity(steps.len()),
     };
     for (i, step) in steps.iter().enumerate() {
         set_gimbal(Some(i))?;
-        let poses = take_records(flock, records.max(1), Some(i))?;
+        let poses = take_records(flock, records.max(1), settle, Some(i))?;
         out.steps.push((*step, poses));
         progress(i + 1);
     }

@@ -195,6 +195,7 @@ fn run<T: Transport>(
     selector: &gimbal::StepSelector,
     initial: usize,
     records: usize,
+    settle: usize,
 ) -> gimbal::Acquisition {
     assert_eq!(gimbal::prepare(flock).unwrap(), 1);
     let mut done = 0;
@@ -203,6 +204,7 @@ fn run<T: Transport>(
         steps,
         initial,
         records,
+        settle,
         &mut |s| {
             selector.set(s);
             Ok(())
@@ -216,21 +218,26 @@ fn run<T: Transport>(
     a
 }
 
+/// Every record belongs to its step: its pose is the step's, to the word resolution (noise off).
+fn assert_records_follow_the_gimbal(g: &Gimbal, acquisition: &gimbal::Acquisition) {
+    let initial = g.initial_sensor_pose();
+    let steps = acquisition.steps.iter().map(|(s, p)| (g.sensor_pose(s), p));
+    for (truth, poses) in std::iter::once((initial, &acquisition.initial)).chain(steps) {
+        for p in poses {
+            assert!((p.translation.vector - truth.translation.vector).norm() < 0.2);
+            assert!(p.rotation.angle_to(&truth.rotation) < 5e-4);
+        }
+    }
+}
+
 #[test]
 fn virtual_clock_noise_off_is_exact_to_the_word_resolution() {
     let g = Gimbal::default();
     let steps = gimbal::protocol(Protocol::Together);
     let (emu, selector) = emulator(&g, &steps, NoiseModel::none(), 1);
     let mut flock = Flock::new(VirtualPort::new(emu), Options::default());
-    let acquisition = run(&mut flock, &steps, &selector, 5, 2);
-    // every record belongs to its step: its pose is the step's, to the word resolution
-    for (step, poses) in &acquisition.steps {
-        let truth = g.sensor_pose(step);
-        for p in poses {
-            assert!((p.translation.vector - truth.translation.vector).norm() < 0.2);
-            assert!(p.rotation.angle_to(&truth.rotation) < 5e-4);
-        }
-    }
+    let acquisition = run(&mut flock, &steps, &selector, 5, 2, 0);
+    assert_records_follow_the_gimbal(&g, &acquisition);
     for estimator in [Estimator::ClosedForm, Estimator::Paper] {
         let results = analyse(&g, &acquisition, estimator, 6);
         let (rotation, translation) = worst(&results);
@@ -249,10 +256,10 @@ fn virtual_clock_manual_noise_is_in_the_papers_range() {
     let steps = gimbal::protocol(Protocol::Together);
     let (emu, selector) = emulator(&g, &steps, NoiseModel::manual(), 7);
     let mut flock = Flock::new(VirtualPort::new(emu), Options::default());
-    let acquisition = run(&mut flock, &steps, &selector, 20, 5);
+    let acquisition = run(&mut flock, &steps, &selector, 20, 5, 0);
     let mut tables = Vec::new();
     for estimator in [Estimator::ClosedForm, Estimator::Paper] {
-        let results = analyse(&g, &acquisition, estimator, 4);
+        let results = analyse(&g, &acquisition, estimator, 6);
         let table = gimbal::error_table(&results);
         for k in 0..3 {
             // Table 1's claim: mean errors below 1° and 1 mm
@@ -291,7 +298,8 @@ fn over_a_pseudo_terminal_the_records_follow_the_gimbal() {
     let (emu, selector) = emulator(&g, &steps, NoiseModel::none(), 1);
     let pty = PtyEmulator::spawn(emu).unwrap();
     let mut flock = Flock::open(pty.path(), 115_200, Options::default()).unwrap();
-    let acquisition = run(&mut flock, &steps, &selector, 5, 3);
+    let acquisition = run(&mut flock, &steps, &selector, 5, 3, 3);
+    assert_records_follow_the_gimbal(&g, &acquisition);
     for estimator in [Estimator::ClosedForm, Estimator::Paper] {
         let results = analyse(&g, &acquisition, estimator, 1);
         let (rotation, translation) = worst(&results);
