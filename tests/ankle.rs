@@ -425,3 +425,43 @@ fn missing_python_is_a_typed_error_and_the_csv_is_still_written() {
     ));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn ankle_command_writes_the_csv_and_both_figures() {
+    use clap::Parser;
+    let dir = scratch("cli");
+    let python = python();
+    let cli = dualeuler::cli::Cli::parse_from([
+        "dualeuler",
+        "ankle",
+        "--out",
+        dir.to_str().unwrap(),
+        "--python",
+        python.to_str().unwrap(),
+    ]);
+    dualeuler::cli::run(cli).unwrap();
+    let result = run_study(&StudyData::embedded().unwrap(), &AnkleOptions::default()).unwrap();
+    let csv = std::fs::read_to_string(dir.join(dualeuler::figures::CSV_FILE)).unwrap();
+    assert_eq!(csv, result.to_csv());
+    for png in [dualeuler::figures::FIG5_FILE, dualeuler::figures::FIG6_FILE] {
+        assert!(
+            std::fs::read(dir.join(png))
+                .unwrap()
+                .starts_with(b"\x89PNG")
+        );
+    }
+    // without Python: the figures error has its exit code, the CSV is there
+    let cli = dualeuler::cli::Cli::parse_from([
+        "dualeuler",
+        "ankle",
+        "--out",
+        dir.to_str().unwrap(),
+        "--python",
+        "/nonexistent/python3",
+    ]);
+    std::fs::remove_file(dir.join(dualeuler::figures::CSV_FILE)).unwrap();
+    let e = dualeuler::cli::run(cli).unwrap_err();
+    assert_eq!(e.exit_code(), 6, "{e}");
+    assert!(dir.join(dualeuler::figures::CSV_FILE).exists());
+    std::fs::remove_dir_all(dir).unwrap();
+}
