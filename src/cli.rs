@@ -25,7 +25,7 @@ use crate::{ankle, figures, markers};
 
 /// The conventions, printed by `dualeuler --help`.
 pub const CONVENTIONS: &str = "\
-Conventions (Ying & Kim 2002; docs: /work/shared/conventions.md):
+Conventions (Ying & Kim 2002; the full contract is docs/conventions.md):
   A pose maps x_F = R x_M + t (moving segment M in fixed segment F); column vectors.
   Dual Euler angles: three successive screw motions, each a dual angle θ + εd = a rotation θ
   about and a translation d along one axis. The paper's sequence is ZYX: intrinsic (moving
@@ -58,6 +58,16 @@ pub struct Cli {
 pub enum Command {
     /// Reproduce Table 1 (Section 3.1): the gimbal accuracy test through the Flock of Birds
     /// (the emulator on a pseudo-terminal unless --port names a real Flock), both estimators.
+    ///
+    /// Three nested frames on 1.2 mm/turn threads turn about z (frame 1, on the base), y′
+    /// (frame 2, on frame 1) and x″ (frame 3, on frame 2): the ZYX dual Euler angles of frame 3
+    /// relative to its initial pose are the three screws θ + εd, d = 1.2 mm · (k + θ/360°) after
+    /// k whole turns. Protocol: θ = −40° … 40° in 5° steps at k = 0 … 6 turns (initial
+    /// translations 0 … 7.2 mm). At each step a fresh stream of the sensor on frame 3 is
+    /// recorded; four points fixed on frame 3 are computed from each record, fitted against
+    /// their initial positions (closed form, and the paper's SQP), and the ZYX dual Euler angles
+    /// extracted. Error: |θ̂ − θ| (degrees) and |d̂ − d| (mm) per dual angle and step; the table
+    /// gives mean ± s.d. over all steps beside the paper's Table 1.
     Gimbal(GimbalArgs),
     /// Run the Flock of Birds emulator on a pseudo-terminal and print its path.
     Emulate(EmulateArgs),
@@ -119,6 +129,10 @@ pub struct GimbalArgs {
     /// Records kept at each step (one fresh stream per step; the fit averages them).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub records_per_step: u32,
+    /// Records dropped at the start of each step's stream (the reading settles; see
+    /// `dualeuler::gimbal::acquire`).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=1000))]
+    pub settle_records: u32,
     /// Records kept at the initial position.
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub initial_records: u32,
@@ -487,6 +501,7 @@ fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
                     &steps,
                     args.initial_records as usize,
                     args.records_per_step as usize,
+                    args.settle_records as usize,
                     &mut |step| {
                         selector.set(step);
                         Ok(())
@@ -521,6 +536,7 @@ fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
                     &steps,
                     args.initial_records as usize,
                     args.records_per_step as usize,
+                    args.settle_records as usize,
                     &mut |step| prompt_operator(&steps, step),
                     &mut |_| {},
                 )?;
@@ -530,8 +546,8 @@ fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
     let recorded = started.elapsed();
     let (tables, results) = analyse_both(&setup, &acquisition)?;
     println!(
-        "Gimbal accuracy test (Ying & Kim 2002, Section 3.1): {} steps ({}), {} records per step, \
-         {} at the initial position; {source}; sensor {:.0} mm from the transmitter at the initial \
+        "Gimbal accuracy test (Ying & Kim 2002, Section 3.1): {} steps ({}), records per step: {}, \
+         at the initial position: {}; {source}; sensor {:.0} mm from the transmitter at the initial \
          position; recorded in {:.1} s, fitted in {:.1} s.",
         steps.len(),
         match kind {
