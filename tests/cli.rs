@@ -57,7 +57,7 @@ fn bad_arguments_exit_with_2() {
         &["gimbal", "--noise", "loud"][..],
         &["gimbal", "--records-per-step", "0"],
         &["frobnicate"],
-        &["ankle"],
+        &["gimbal", "--every", "0"],
     ] {
         let out = dualeuler(args);
         assert_eq!(
