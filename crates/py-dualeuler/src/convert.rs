@@ -406,6 +406,31 @@ pub(crate) fn output<'py, T: Element>(
     PyArrayDyn::zeros(py, IxDyn(&dims), false)
 }
 
+/// A new numpy array like [`output`] but from `numpy.empty`: its values are unspecified, for
+/// outputs that the kernels write completely (no zero-filling pass over memory that is about to
+/// be overwritten).
+///
+/// # Errors
+/// Only if numpy fails to allocate.
+pub(crate) fn output_to_fill<'py, T: Element>(
+    py: Python<'py>,
+    count: usize,
+    batched: bool,
+    frame_dims: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+    let mut dims = Vec::with_capacity(frame_dims.len() + 1);
+    if batched {
+        dims.push(count);
+    }
+    dims.extend_from_slice(frame_dims);
+    let shape = pyo3::types::PyTuple::new(py, dims)?;
+    Ok(py
+        .import("numpy")?
+        .getattr("empty")?
+        .call1((shape, T::get_dtype(py)))?
+        .cast_into::<PyArrayDyn<T>>()?)
+}
+
 /// Checks that an output is finite, so that an overflow (inputs near `f64::MAX`) surfaces as an
 /// error instead of a silent NaN or infinity (conventions §6).
 ///

@@ -20,7 +20,7 @@ use pyo3::types::{PyIterator, PyTuple};
 
 use crate::convert::{
     AngleUnit, Borrowed, FrameShape, borrow, broadcast, matrix_from_rows, non_negative,
-    not_contiguous, output, sequence,
+    not_contiguous, output, output_to_fill, sequence,
 };
 use crate::error::{GimbalLockWarning, NonFiniteError, ShapeError, batch_error, guarded};
 
@@ -200,16 +200,21 @@ impl ExtractionOut<'_> {
 }
 
 impl<'py> ExtractionArrays<'py> {
-    /// Zero-filled arrays for `count` frames (frame axis only when `batched`).
-    pub(crate) fn new(py: Python<'py>, count: usize, batched: bool) -> Self {
-        Self {
-            angles: output(py, count, batched, &[3]),
-            translations: output(py, count, batched, &[3]),
-            conditioning: output(py, count, batched, &[]),
+    /// Arrays for `count` frames (frame axis only when `batched`): `locked` and
+    /// `unrepresented` zero-filled (only locked frames write them), the others written for
+    /// every frame by [`ExtractionOut::put`] or [`ExtractionOut::put_invalid`].
+    ///
+    /// # Errors
+    /// Only if numpy fails to allocate.
+    pub(crate) fn new(py: Python<'py>, count: usize, batched: bool) -> PyResult<Self> {
+        Ok(Self {
+            angles: output_to_fill(py, count, batched, &[3])?,
+            translations: output_to_fill(py, count, batched, &[3])?,
+            conditioning: output_to_fill(py, count, batched, &[])?,
             locked: output(py, count, batched, &[]),
             unrepresented: output(py, count, batched, &[3]),
-            valid: output(py, count, batched, &[]),
-        }
+            valid: output_to_fill(py, count, batched, &[])?,
+        })
     }
 
     /// Runs `f` on mutable views of the arrays while detached from the interpreter (the
@@ -634,7 +639,7 @@ pub(crate) fn extract_py<'py>(
     let rotations = borrow(R, "R", FrameShape::Matrix)?;
     let translations = borrow(t, "t", FrameShape::Vector)?;
     let (count, batched) = broadcast(&rotations, &translations)?;
-    let arrays = ExtractionArrays::new(py, count, batched);
+    let arrays = ExtractionArrays::new(py, count, batched)?;
     let (r, v) = (rotations.values()?, translations.vectors()?);
     let (result, overflow) = arrays.fill(settings.unit, |out| {
         extract_frames(&settings, r, v, count, out)

@@ -228,7 +228,7 @@ pub(crate) fn dual_euler_angles_py<'py>(
     let fitter = args.fitter()?;
     let (count, batched, m) = (args.markers.count, args.markers.batched, args.count);
     let markers = args.markers.vectors()?;
-    let arrays = ExtractionArrays::new(py, count, batched);
+    let arrays = ExtractionArrays::new(py, count, batched)?;
     let (result, overflow) = arrays.fill(settings.unit, |out| {
         fit_and_extract(&fitter, &settings, markers, m, batched, out)
     })?;
