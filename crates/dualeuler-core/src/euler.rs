@@ -504,6 +504,10 @@ pub fn alternative<T: RealField + Copy>(angles: &DualEulerAngles<T>) -> DualEule
 /// `x + 2πn` nearest to `reference`.
 #[inline]
 fn unwrap_near<T: RealField + Copy>(x: T, reference: T) -> T {
+    // the common case in a time series needs no rounding (a library call on baseline x86-64)
+    if (reference - x).abs() <= T::pi() {
+        return x;
+    }
     let turns = ((reference - x) / T::two_pi()).round();
     x + turns * T::two_pi()
 }
@@ -530,6 +534,17 @@ pub fn nearest_to<T: RealField + Copy>(
             .fold(T::zero(), |s, (a, &p)| s + (a.real - p) * (a.real - p))
     };
     let first = shifted(*angles);
+    // within π/4 of the previous frame in every angle, the first solution is the nearer: the
+    // alternative's outer angles then differ by more than 3π/4, so 2·(3π/4)² > 3·(π/4)²
+    let quarter = T::frac_pi_4();
+    if first
+        .angles
+        .iter()
+        .zip(previous)
+        .all(|(a, &p)| (a.real - p).abs() < quarter)
+    {
+        return first;
+    }
     let second = shifted(alternative(angles));
     if distance(&second) < distance(&first) {
         second
