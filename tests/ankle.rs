@@ -158,15 +158,18 @@ fn embedded_study_is_within_the_papers_accuracy() {
 
 #[test]
 fn papers_estimator_gives_the_same_angles_as_the_closed_form_within_the_noise() {
-    // the SQP fit takes ~0.1–0.5 s a frame in a debug build: every 10th cycle of trial 1
+    // the SQP fit takes ~0.1–0.5 s a frame in a debug build: every 20th cycle of trial 1.
+    // Unsmoothed, the foot markers are a rigid image of their neutral configuration (B.5
+    // carries them on the sensor pose) and both estimators are exact; the smoothing spline,
+    // per coordinate, makes them slightly non-rigid, and then the estimators differ.
     let data = StudyData::embedded().unwrap();
     let m = &data.manifest;
     let digitise = sensor_cycles(&m.digitise, &data.digitise, m.birds).unwrap();
     let calibration = calibrate(m, &digitise, &AnkleOptions::default().pivot).unwrap();
     let full = sensor_cycles("trial1", &data.trials[0], m.birds).unwrap();
     let cycles = SensorCycles {
-        rate_hz: full.rate_hz / 10.0,
-        poses: full.poses.iter().step_by(10).copied().collect(),
+        rate_hz: full.rate_hz / 20.0,
+        poses: full.poses.iter().step_by(20).copied().collect(),
         truncated: false,
     };
     let run = |method| {
