@@ -12,13 +12,14 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use fob_driver::emulator::{
     Counter, Emulator, EmulatorConfig, MotionSource, NoiseModel, PoseTable, PtyEmulator,
+    VirtualPort,
 };
-use fob_driver::{Flock, Options, RecordFormat, Replay, Serial, TimedRecord};
+use fob_driver::{Flock, Options, RecordFormat, Replay, Serial, TimedRecord, Transport};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::gimbal::{
     self, Acquisition, ErrorTable, Estimator, Gimbal, GimbalError, GimbalMotion, Protocol,
-    Reference, Step, StepResult,
+    Reference, Step, StepResult, StepSelector,
 };
 use crate::sqp::SqpOptions;
 use crate::{ankle, figures, markers};
@@ -146,6 +147,11 @@ pub struct GimbalArgs {
     /// gimbal at each step. Without it the emulator runs on a pseudo-terminal.
     #[arg(long)]
     pub port: Option<String>,
+    /// Run the emulator in-process on a virtual clock instead of a pseudo-terminal: no
+    /// waiting, and for a given seed the same records on every run (on the pseudo-terminal
+    /// the number of measurements between steps, hence the noise draws, depend on timing).
+    #[arg(long, conflicts_with = "port")]
+    pub virtual_clock: bool,
     /// Baud rate.
     #[arg(long, default_value_t = 115_200)]
     pub baud: u32,
@@ -468,6 +474,31 @@ fn prompt_operator(steps: &[Step], step: Option<usize>) -> Result<(), GimbalErro
     }
 }
 
+/// Record the protocol from the emulated gimbal behind `flock`, with a progress bar.
+fn record_emulated<T: Transport>(
+    flock: &mut Flock<T>,
+    steps: &[Step],
+    args: &GimbalArgs,
+    selector: &StepSelector,
+) -> Result<Acquisition, CliError> {
+    gimbal::prepare(flock)?;
+    let bar = progress_bar(steps.len(), "recording");
+    let acquisition = gimbal::acquire(
+        flock,
+        steps,
+        args.initial_records as usize,
+        args.records_per_step as usize,
+        args.settle_records as usize,
+        &mut |step| {
+            selector.set(step);
+            Ok(())
+        },
+        &mut |done| bar.set_position(done as u64),
+    )?;
+    bar.finish_and_clear();
+    Ok(acquisition)
+}
+
 fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
     let kind = match args.protocol {
         ProtocolArg::Together => Protocol::Together,
@@ -479,70 +510,64 @@ fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
         .collect();
     let setup = Gimbal::default();
     let started = Instant::now();
-    let (acquisition, source) =
-        match &args.port {
-            None => {
-                let (motion, selector) = GimbalMotion::new(&setup, &steps);
-                let mut config = EmulatorConfig::standalone();
-                config.noise = args.noise.model();
-                config.seed = args.seed;
-                config.baud = args.baud;
-                let emulator = PtyEmulator::spawn(Emulator::new(config, Box::new(motion)))
-                    .map_err(|source| CliError::Port {
-                        path: "a new pseudo-terminal".into(),
-                        source,
-                    })?;
+    let (acquisition, source) = match &args.port {
+        None => {
+            let (motion, selector) = GimbalMotion::new(&setup, &steps);
+            let mut config = EmulatorConfig::standalone();
+            config.noise = args.noise.model();
+            config.seed = args.seed;
+            config.baud = args.baud;
+            let emulator = Emulator::new(config, Box::new(motion));
+            let noise = match args.noise {
+                Noise::Manual => format!("manual noise (MAN p.153), seed {}", args.seed),
+                Noise::None => "noise off".to_string(),
+            };
+            if args.virtual_clock {
+                let mut flock = Flock::new(VirtualPort::new(emulator), Options::default());
+                let acquisition = record_emulated(&mut flock, &steps, args, &selector)?;
+                (
+                    acquisition,
+                    format!("emulated Flock on a virtual clock, {noise}"),
+                )
+            } else {
+                let emulator = PtyEmulator::spawn(emulator).map_err(|source| CliError::Port {
+                    path: "a new pseudo-terminal".into(),
+                    source,
+                })?;
                 let path = emulator.path().to_string();
                 let mut flock = open_port(&path, args.baud)?;
-                gimbal::prepare(&mut flock)?;
-                let bar = progress_bar(steps.len(), "recording");
-                let acquisition = gimbal::acquire(
-                    &mut flock,
-                    &steps,
-                    args.initial_records as usize,
-                    args.records_per_step as usize,
-                    args.settle_records as usize,
-                    &mut |step| {
-                        selector.set(step);
-                        Ok(())
-                    },
-                    &mut |done| bar.set_position(done as u64),
-                )?;
-                bar.finish_and_clear();
+                let acquisition = record_emulated(&mut flock, &steps, args, &selector)?;
                 drop(flock);
                 emulator.disconnect();
-                let noise = match args.noise {
-                    Noise::Manual => format!("manual noise (MAN p.153), seed {}", args.seed),
-                    Noise::None => "noise off".to_string(),
-                };
                 (acquisition, format!("emulated Flock on {path}, {noise}"))
             }
-            Some(path) => {
-                let mut flock = open_port(path, args.baud)?;
-                let birds = gimbal::prepare(&mut flock).map_err(|e| match e {
-                    GimbalError::Driver(source) => CliError::Port {
-                        path: path.clone(),
-                        source,
-                    },
-                    other => other.into(),
-                })?;
-                if birds != 1 {
-                    return Err(CliError::Argument(format!(
-                        "the gimbal test needs one standalone Bird on {path}, found {birds}"
-                    )));
-                }
-                let acquisition = gimbal::acquire(
-                    &mut flock,
-                    &steps,
-                    args.initial_records as usize,
-                    args.records_per_step as usize,
-                    args.settle_records as usize,
-                    &mut |step| prompt_operator(&steps, step),
-                    &mut |_| {},
-                )?;
-                (acquisition, format!("Flock of Birds on {path}"))
+        }
+        Some(path) => {
+            let mut flock = open_port(path, args.baud)?;
+            let birds = gimbal::prepare(&mut flock).map_err(|e| match e {
+                GimbalError::Driver(source) => CliError::Port {
+                    path: path.clone(),
+                    source,
+                },
+                other => other.into(),
+            })?;
+            if birds != 1 {
+                return Err(CliError::Argument(format!(
+                    "the gimbal test needs one standalone Bird on {path}, found {birds}"
+                )));
             }
-        };
+            let acquisition = gimbal::acquire(
+                &mut flock,
+                &steps,
+                args.initial_records as usize,
+                args.records_per_step as usize,
+                args.settle_records as usize,
+                &mut |step| prompt_operator(&steps, step),
+                &mut |_| {},
+            )?;
+            (acquisition, format!("Flock of Birds on {path}"))
+        }
+    };
     let recorded = started.elapsed();
     let (tables, results) = analyse_both(&setup, &acquisition)?;
     println!(

@@ -229,3 +229,34 @@ fn emulate_record_replay() {
         "{bird}"
     );
 }
+
+#[test]
+fn gimbal_on_the_virtual_clock_is_reproducible() {
+    let args = [
+        "gimbal",
+        "--virtual-clock",
+        "--seed",
+        "3",
+        "--every",
+        "17",
+        "--records-per-step",
+        "2",
+        "--initial-records",
+        "5",
+    ];
+    let table = |out: Output| -> String {
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        // everything but the first line (it holds the run times)
+        text(&out.stdout)
+            .lines()
+            .skip(1)
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let first = table(dualeuler(&args));
+    assert!(first.contains("Table 1"));
+    assert_eq!(first, table(dualeuler(&args)));
+    // and with the real serial path excluded, --port and --virtual-clock conflict
+    let out = dualeuler(&["gimbal", "--virtual-clock", "--port", "/dev/ttyS0"]);
+    assert_eq!(out.status.code(), Some(2));
+}
