@@ -1,8 +1,10 @@
 //! Python bindings of dualeuler: the compiled module `dualeuler._core`.
 //!
 //! The files mirror the Python surface: [`dual`] (`Dual`), [`kinematics`] (`compose`,
-//! `extract`, `dual_matrix`, `rigid_motion`, `screw_axis`), [`convert`] (array-likes in and
-//! out), [`fit`] (`fit`, `FitReport`) and [`error`] (the exception classes). Binding decisions: `README.md`.
+//! `dual_matrix`, `rigid_motion`, `screw_axis`), [`extraction`] (`extract`, `Extraction`),
+//! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`fob`] (`dualeuler.fob`:
+//! the Flock of Birds driver), [`convert`] (array-likes in and out) and [`error`] (the
+//! exception classes). Binding decisions: `README.md`.
 
 use pyo3::prelude::*;
 
