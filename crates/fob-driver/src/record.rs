@@ -290,19 +290,17 @@ pub fn pose_words(
 /// MAN p.79 — gives the identity).
 fn nearest_rotation(m: &Matrix3<f64>) -> UnitQuaternion<f64> {
     // A direct (Shepperd-style) conversion as the starting guess, then Müller's iteration.
+    // The conversion of a quantised (not exactly orthogonal) matrix is not of unit norm, and
+    // the iteration keeps the norm of its start: normalise it.
     let start = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*m));
-    let start = if start.coords.iter().all(|x| x.is_finite()) {
-        start
-    } else {
-        UnitQuaternion::identity()
-    };
+    let start = UnitQuaternion::try_new(start.into_inner(), 0.0)
+        .filter(|q| q.coords.iter().all(|x| x.is_finite()))
+        .unwrap_or_else(UnitQuaternion::identity);
     // The start is already within the 14-bit quantisation of the answer: two steps do.
     let q = UnitQuaternion::from_matrix_eps(m, 1e-9, 2, start);
-    if q.coords.iter().all(|x| x.is_finite()) {
-        q
-    } else {
-        UnitQuaternion::identity()
-    }
+    UnitQuaternion::try_new(q.into_inner(), 0.0)
+        .filter(|q| q.coords.iter().all(|x| x.is_finite()))
+        .unwrap_or_else(UnitQuaternion::identity)
 }
 
 /// A record with the time its last byte was received, measured from the session start on

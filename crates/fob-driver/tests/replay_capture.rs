@@ -242,3 +242,29 @@ fn garbage_sidecar_is_a_typed_error() {
     std::fs::remove_file(sidecar_path(&bin)).unwrap();
     assert!(matches!(Replay::open(&bin), Err(fob_driver::Error::Io(_))));
 }
+
+#[test]
+fn every_orientation_is_a_unit_quaternion() {
+    // the MATRIX formats go through the nearest rotation of a quantised matrix
+    let out = Replay::open(data("group3.bin"))
+        .unwrap()
+        .decode(Options::default());
+    let mut matrices = 0;
+    for r in &out.records {
+        let q = r
+            .record
+            .orientation
+            .expect("every format of the capture has one");
+        assert!(
+            (q.coords.norm() - 1.0).abs() < 1e-12,
+            "bird {}",
+            r.record.bird
+        );
+        let m = q.to_rotation_matrix();
+        assert!(
+            (m.matrix().transpose() * m.matrix() - nalgebra::Matrix3::identity()).norm() < 1e-12
+        );
+        matrices += usize::from(r.record.matrix.is_some());
+    }
+    assert!(matrices > 0, "the capture has MATRIX records");
+}

@@ -98,22 +98,14 @@ def test_capture_matches_independent_decoder() -> None:
     assert by_bird[1].dropped_bytes > 0 and by_bird[1].decode_errors > 0
 
 
-@pytest.mark.parametrize("bird", [1, 3])
+@pytest.mark.parametrize("bird", [1, 2, 3])
 def test_orientation_is_a_rotation(bird: int) -> None:
+    # bird 2 records POSITION/MATRIX: its quantised matrix goes to the nearest rotation
     by_bird = fob.read_capture(CAPTURE)
     assert isinstance(by_bird, dict)
     R = by_bird[bird].rotation
     assert R is not None
     np.testing.assert_allclose(R @ R.transpose(0, 2, 1), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="fob-driver: the MATRIX formats' orientation is not a unit quaternion (its "
-    "nearest-rotation start is an unnormalised quaternion of the quantised matrix); reported",
-)
-def test_matrix_orientation_is_a_rotation() -> None:
-    test_orientation_is_a_rotation(2)
 
 
 def test_capture_as_str_path() -> None:
