@@ -576,6 +576,7 @@ impl<'a, T: RealField + Copy> FitReference<'a, T> {
 
     /// The rotation, translation and residuals of one frame for the markers selected by `used`,
     /// with reference centroid `c0`, current centroid `c` and reference spread `Σ wᵢ ‖r0ᵢ − c0‖²`.
+    #[inline]
     fn solve(
         &self,
         current: &[Vector3<T>],
@@ -585,22 +586,51 @@ impl<'a, T: RealField + Copy> FitReference<'a, T> {
         c: Vector3<T>,
         spread: T,
     ) -> Result<FitReport<T>, FitError> {
-        // cross-covariance S = Σ wᵢ xᵢ yᵢᵀ, x = r0 − c0 (reference), y = r − c (current)
-        let mut s = Matrix3::zeros();
+        // unweighted fits multiply by no weight at all (w = 1 is exact, so the results agree)
+        match self.weights {
+            None => self.solve_weighted(current, residuals_out, used, |_| T::one(), c0, c, spread),
+            Some(w) => self.solve_weighted(current, residuals_out, used, |i| w[i], c0, c, spread),
+        }
+    }
+
+    /// [`FitReference::solve`] with the weight of marker `i` given by `weight(i)`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_weighted(
+        &self,
+        current: &[Vector3<T>],
+        residuals_out: Option<&mut [T]>,
+        used: impl Fn(usize) -> bool,
+        weight: impl Fn(usize) -> T,
+        c0: Vector3<T>,
+        c: Vector3<T>,
+        spread: T,
+    ) -> Result<FitReport<T>, FitError> {
+        // cross-covariance S = Σ wᵢ xᵢ yᵢᵀ, x = r0 − c0 (reference), y = r − c (current), and
+        // Σ wᵢ ‖yᵢ‖², in one pass over the markers
+        let mut s = [[T::zero(); 3]; 3];
         let mut spread_current = T::zero();
         let mut wsum = T::zero();
         let mut n = 0;
         for (i, (r0, r)) in self.reference.iter().zip(current).enumerate() {
             if used(i) {
-                let w = weight(self.weights, i);
-                let x = r0 - c0;
-                let y = (r - c) * w;
-                s += x * y.transpose();
-                spread_current += y.dot(&(r - c));
+                let w = weight(i);
+                let x = [r0.x - c0.x, r0.y - c0.y, r0.z - c0.z];
+                let d = [r.x - c.x, r.y - c.y, r.z - c.z];
+                let y = [d[0] * w, d[1] * w, d[2] * w];
+                for (row, xa) in s.iter_mut().zip(x) {
+                    for (sab, yb) in row.iter_mut().zip(y) {
+                        *sab += xa * yb;
+                    }
+                }
+                spread_current += y[0] * d[0] + y[1] * d[1] + y[2] * d[2];
                 wsum += w;
                 n += 1;
             }
         }
+        let s = Matrix3::new(
+            s[0][0], s[0][1], s[0][2], s[1][0], s[1][1], s[1][2], s[2][0], s[2][1], s[2][2],
+        );
         let tolerance = self.options.collinearity_tolerance;
         let rotation = match rotation_from_covariance(&s, (spread + spread_current) * lit(0.5)) {
             Some(r) => r,
@@ -617,18 +647,25 @@ impl<'a, T: RealField + Copy> FitReference<'a, T> {
                 }
             },
         };
+        // t = c − R c0
         let translation = c - rotation * c0;
         // residuals eᵢ = rᵢ − (R r0ᵢ + t) = (rᵢ − c) − R (r0ᵢ − c0)
         let mut sq = T::zero();
-        let reference = self.reference;
-        let mut out = residuals_out;
-        for (i, (r0, r)) in reference.iter().zip(current).enumerate() {
-            let e = (r - c) - rotation * (r0 - c0);
-            if used(i) {
-                sq += e.norm_squared() * weight(self.weights, i);
+        let residual = |r0: &Vector3<T>, r: &Vector3<T>| (r - c) - rotation * (r0 - c0);
+        if let Some(out) = residuals_out {
+            for (i, ((r0, r), e_out)) in self.reference.iter().zip(current).zip(out).enumerate() {
+                let e = residual(r0, r);
+                let e2 = e.norm_squared();
+                if used(i) {
+                    sq += e2 * weight(i);
+                }
+                *e_out = e2.sqrt();
             }
-            if let Some(out) = out.as_deref_mut() {
-                out[i] = e.norm();
+        } else {
+            for (i, (r0, r)) in self.reference.iter().zip(current).enumerate() {
+                if used(i) {
+                    sq += residual(r0, r).norm_squared() * weight(i);
+                }
             }
         }
         let rms = (sq / wsum).sqrt();
@@ -875,8 +912,8 @@ fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
 }
 
 /// Adjugate of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3
-/// (`A · adj(A) = det(A) I`).
-#[inline]
+/// (`A · adj(A) = det(A) I`); the fit forms only one column ([`largest_adjugate_column`]).
+#[cfg(test)]
 fn adjugate4<T: RealField + Copy>(a: &Matrix4<T>) -> Matrix4<T> {
     let m = |i, j| a[(i, j)];
     let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
@@ -944,15 +981,13 @@ fn rotation_from_covariance<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> Op
             break;
         }
     }
-    // eigenvector: adj(N − λI) = Π_{j≠1}(λⱼ − λ) q qᵀ, take its largest column
-    let adj = adjugate4(&(n - Matrix4::identity() * lambda));
-    let (mut best, mut norm2) = (0, T::zero());
-    for j in 0..4 {
-        let v = adj.column(j).norm_squared();
-        if v > norm2 {
-            (best, norm2) = (j, v);
-        }
+    // eigenvector: adj(N − λI) = Π_{j≠1}(λⱼ − λ) q qᵀ (symmetric, rank one), whose largest
+    // column is the one with the largest diagonal entry |Π| qₖ²; only that column is formed
+    let mut a = n;
+    for k in 0..4 {
+        a[(k, k)] -= lambda;
     }
+    let (norm2, q) = largest_adjugate_column(&a);
     // ‖column‖ ≥ |Π(λⱼ − λ)|/2: accept only well-separated largest eigenvalues
     let l3 = lambda * lambda * lambda;
     let threshold = l3 * lit(1e-2);
@@ -961,25 +996,90 @@ fn rotation_from_covariance<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> Op
     if !separated {
         return None;
     }
-    let q: Vector4<T> = adj.column(best).into_owned();
-    Some(quaternion_to_matrix(&q))
+    Some(quaternion_to_matrix(&q, norm2))
 }
 
-/// The rotation matrix of the (not necessarily normalised) quaternion `(w, x, y, z)`.
-fn quaternion_to_matrix<T: RealField + Copy>(q: &Vector4<T>) -> Matrix3<T> {
+/// The column of `adj(A)` of the symmetric 4×4 `A` with the largest diagonal entry (in absolute
+/// value), and its squared norm. Same 2×2 minors of rows 0–1 (`s`) and 2–3 (`c`) as
+/// [`adjugate4`]; by symmetry `c₀ = s₅` and column `k` equals row `k`.
+#[inline]
+fn largest_adjugate_column<T: RealField + Copy>(a: &Matrix4<T>) -> (T, Vector4<T>) {
+    let m = |i, j| a[(i, j)];
+    let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
+    let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
+    let s2 = m(0, 0) * m(1, 3) - m(1, 0) * m(0, 3);
+    let s3 = m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2);
+    let s4 = m(0, 1) * m(1, 3) - m(1, 1) * m(0, 3);
+    let s5 = m(0, 2) * m(1, 3) - m(1, 2) * m(0, 3);
+    let c5 = m(2, 2) * m(3, 3) - m(3, 2) * m(2, 3);
+    let c4 = m(2, 1) * m(3, 3) - m(3, 1) * m(2, 3);
+    let c3 = m(2, 1) * m(3, 2) - m(3, 1) * m(2, 2);
+    let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
+    let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
+    let c0 = s5;
+    // diagonal cofactors adj(A)ₖₖ = Π qₖ²
+    let d = [
+        m(1, 1) * c5 - m(1, 2) * c4 + m(1, 3) * c3,
+        m(0, 0) * c5 - m(0, 2) * c2 + m(0, 3) * c1,
+        m(3, 0) * s4 - m(3, 1) * s2 + m(3, 3) * s0,
+        m(2, 0) * s3 - m(2, 1) * s1 + m(2, 2) * s0,
+    ];
+    let (mut best, mut big) = (0, d[0].abs());
+    for (k, dk) in d.iter().enumerate().skip(1) {
+        if dk.abs() > big {
+            (best, big) = (k, dk.abs());
+        }
+    }
+    // row `best` of the adjugate (rows of adjugate4)
+    let q = match best {
+        0 => Vector4::new(
+            d[0],
+            -m(0, 1) * c5 + m(0, 2) * c4 - m(0, 3) * c3,
+            m(3, 1) * s5 - m(3, 2) * s4 + m(3, 3) * s3,
+            -m(2, 1) * s5 + m(2, 2) * s4 - m(2, 3) * s3,
+        ),
+        1 => Vector4::new(
+            -m(1, 0) * c5 + m(1, 2) * c2 - m(1, 3) * c1,
+            d[1],
+            -m(3, 0) * s5 + m(3, 2) * s2 - m(3, 3) * s1,
+            m(2, 0) * s5 - m(2, 2) * s2 + m(2, 3) * s1,
+        ),
+        2 => Vector4::new(
+            m(1, 0) * c4 - m(1, 1) * c2 + m(1, 3) * c0,
+            -m(0, 0) * c4 + m(0, 1) * c2 - m(0, 3) * c0,
+            d[2],
+            -m(2, 0) * s4 + m(2, 1) * s2 - m(2, 3) * s0,
+        ),
+        _ => Vector4::new(
+            -m(1, 0) * c3 + m(1, 1) * c1 - m(1, 2) * c0,
+            m(0, 0) * c3 - m(0, 1) * c1 + m(0, 2) * c0,
+            -m(3, 0) * s3 + m(3, 1) * s1 - m(3, 2) * s0,
+            d[3],
+        ),
+    };
+    (q.norm_squared(), q)
+}
+
+/// The rotation matrix of the (not necessarily normalised) quaternion `(w, x, y, z)` of squared
+/// norm `norm2`: `R = (w² − ‖v‖²) I + 2 v vᵀ + 2 w [v]×` divided by `norm2`, from the ten
+/// products of the components.
+fn quaternion_to_matrix<T: RealField + Copy>(q: &Vector4<T>, norm2: T) -> Matrix3<T> {
     let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
-    let inv = T::one() / q.norm_squared();
+    let inv = T::one() / norm2;
     let two = lit::<T>(2.0) * inv;
+    let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+    let (xy, xz, yz) = (x * y, x * z, y * z);
+    let (wx, wy, wz) = (w * x, w * y, w * z);
     Matrix3::new(
-        (w * w + x * x - y * y - z * z) * inv,
-        (x * y - w * z) * two,
-        (x * z + w * y) * two,
-        (x * y + w * z) * two,
-        (w * w - x * x + y * y - z * z) * inv,
-        (y * z - w * x) * two,
-        (x * z - w * y) * two,
-        (y * z + w * x) * two,
-        (w * w - x * x - y * y + z * z) * inv,
+        (ww + xx - yy - zz) * inv,
+        (xy - wz) * two,
+        (xz + wy) * two,
+        (xy + wz) * two,
+        (ww - xx + yy - zz) * inv,
+        (yz - wx) * two,
+        (xz - wy) * two,
+        (yz + wx) * two,
+        (ww - xx - yy + zz) * inv,
     )
 }
 
@@ -1031,6 +1131,19 @@ mod tests {
         let (det, adj) = (determinant4(&a), adjugate4(&a));
         approx::assert_relative_eq!(det, a.determinant(), epsilon = 1e-12);
         approx::assert_relative_eq!(a * adj, Matrix4::identity() * det, epsilon = 1e-11);
+    }
+
+    #[test]
+    fn largest_adjugate_column_is_a_column_of_the_adjugate() {
+        let a = Matrix4::<f64>::new(
+            4.0, 1.0, -2.0, 0.5, 1.0, 3.0, 0.2, -1.0, -2.0, 0.2, 5.0, 0.3, 0.5, -1.0, 0.3, 2.0,
+        );
+        let adj = adjugate4(&a);
+        let k = (0..4).max_by(|&i, &j| adj[(i, i)].abs().total_cmp(&adj[(j, j)].abs()));
+        let (norm2, q) = largest_adjugate_column(&a);
+        let col: Vector4<f64> = adj.column(k.unwrap()).into_owned();
+        approx::assert_relative_eq!(q, col, epsilon = 1e-12);
+        approx::assert_relative_eq!(norm2, col.norm_squared(), epsilon = 1e-10);
     }
 
     #[test]
