@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# The project's main job: builds the `dualeuler` command (release) and runs it.
-# Now: Table 1 of Ying & Kim (2002), the gimbal accuracy test of Section 3.1, streamed from the
-# Flock of Birds emulator (noise after the manual's specification, seed 1) over a
-# pseudo-terminal through the real serial path, fitted with the closed form and the paper's SQP
-# estimator, beside the paper's values. The ankle study (Figs. 5-6, `dualeuler ankle`) joins
-# here when it lands. Arguments replace the default command, e.g. `scripts/run.sh demo` or
+# The project's main job: builds the `dualeuler` command (release) and runs the paper's two
+# results from the embedded defaults:
+#  1. Table 1 of Ying & Kim (2002), the gimbal accuracy test of Section 3.1, streamed from the
+#     Flock of Birds emulator (noise after the manual's specification, seed 1) over a
+#     pseudo-terminal through the real serial path, fitted with the closed form and the paper's
+#     SQP estimator, beside the paper's values;
+#  2. the ankle study of Sections 3.2-4 from the bundled captures (data/ankle/): Fig. 5 and
+#     Fig. 6 as PNG (matplotlib, from the project's venv) and the CSV, in out/ankle/.
+# Arguments replace the default commands, e.g. `scripts/run.sh demo` or
 # `scripts/run.sh gimbal --noise none`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,4 +17,6 @@ if [ "$#" -gt 0 ]; then
     run "$@"
 else
     run gimbal --noise manual --seed 1
+    echo
+    run ankle --out out/ankle --python "$(scripts/venv.sh)"
 fi
