@@ -54,9 +54,12 @@ def test_docstring_example(test: doctest.DocTest) -> None:
     assert result.attempted == len(test.examples)
 
 
-def test_readme_example_runs() -> None:
-    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
-    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
-    assert blocks, "README.md has no python example"
+READMES = [Path(__file__).parents[1] / "README.md", Path(__file__).parents[3] / "README.md"]
+
+
+@pytest.mark.parametrize("readme", READMES, ids=["package", "project"])
+def test_readme_example_runs(readme: Path) -> None:
+    blocks = re.findall(r"```python\n(.*?)```", readme.read_text(encoding="utf-8"), flags=re.S)
+    assert blocks, f"{readme} has no python example"
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, str(readme), "exec"), {})
