@@ -37,30 +37,26 @@ const G: [f64; 11] = [
 pub(crate) fn atan2<T: RealField + Copy>(y: T, x: T) -> T {
     let c = |v: f64| nalgebra::convert::<f64, T>(v);
     let (ax, ay) = (x.abs(), y.abs());
-    let (num, den, swapped) = if ay > ax {
-        (ax, ay, true)
-    } else {
-        (ay, ax, false)
-    };
+    // Selects rather than branches below: on frames in random order the quadrant tests are
+    // unpredictable, and a mispredicted branch costs more than the whole polynomial.
+    let swapped = ay > ax;
+    let num = if swapped { ax } else { ay };
+    let den = if swapped { ay } else { ax };
     // also catches NaN, for which every comparison is false
     if !(den > T::zero() && den < c(HUGE)) {
         return y.atan2(x);
     }
     // atan t = π/4 + atan((t − 1)/(t + 1)) folds t = num/den ∈ (tan π/8, 1] into |u| ≤ tan π/8
-    let (u, base) = if num > den * c(TAN_PI_8) {
-        ((num - den) / (num + den), T::frac_pi_4())
-    } else {
-        (num / den, T::zero())
-    };
+    let fold = num > den * c(TAN_PI_8);
+    let numerator = if fold { num - den } else { num };
+    let denominator = if fold { num + den } else { den };
+    let base = if fold { T::frac_pi_4() } else { T::zero() };
+    let u = numerator / denominator;
     let z = u * u;
     let g = G.iter().rev().fold(T::zero(), |acc, &k| acc * z + c(k));
-    let mut r = base + (u + u * z * g);
-    // atan(ay/ax) = π/2 − atan(ax/ay); then the quadrant of (x, y)
-    if swapped {
-        r = T::frac_pi_2() - r;
-    }
-    if x < T::zero() {
-        r = T::pi() - r;
-    }
-    if y.is_sign_negative() { -r } else { r }
+    let r = base + (u + u * z * g);
+    // atan(ay/ax) = π/2 − atan(ax/ay); then the quadrant of (x, y); the sign is y's
+    let r = if swapped { T::frac_pi_2() - r } else { r };
+    let r = if x < T::zero() { T::pi() - r } else { r };
+    r.copysign(y)
 }
