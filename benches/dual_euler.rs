@@ -4,28 +4,17 @@
 
 use std::hint::black_box;
 
+mod support;
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dualeuler::core::{
     DualMatrix3, ExtractOptions, Sequence, compose, compose_matrix, extract, extract_angles,
     extract_batch,
 };
 use nalgebra::{Matrix3, Vector3};
+use support::SplitMix;
 
 const FRAMES: usize = 1_000_000;
-
-/// A small deterministic generator (SplitMix64), so the inputs are the same on every run.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 struct Frames {
     angles: Vec<[f64; 3]>,

@@ -11,6 +11,8 @@
 use std::hint::black_box;
 use std::time::Duration;
 
+mod support;
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dualeuler::core::{
     BatchOutput, ExtractOptions, FitOptions, FitReference, FrameStatus, Sequence, extract,
@@ -18,30 +20,10 @@ use dualeuler::core::{
 };
 use dualeuler::sqp::{Escape, SqpOptions, fit_paper};
 use nalgebra::{Matrix3, Rotation3, Vector3};
+use support::SplitMix;
 
 const FRAMES: usize = 1_000_000;
 const MARKERS: usize = 4;
-
-/// A small deterministic generator (SplitMix64), so the inputs are the same on every run.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn vector(&mut self, s: f64) -> Vector3<f64> {
-        Vector3::new(
-            self.uniform(-s, s),
-            self.uniform(-s, s),
-            self.uniform(-s, s),
-        )
-    }
-}
 
 fn reference() -> Vec<Vector3<f64>> {
     vec![
