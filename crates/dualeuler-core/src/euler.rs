@@ -242,14 +242,31 @@ fn parity<T: RealField + Copy>(i: usize, j: usize) -> T {
 /// Entries of a rotation are bounded by 1, so the plain square root cannot overflow (no hypot).
 #[inline(always)]
 fn conditioning<F: RealField + Copy, S: DualNum<F>>(m: &impl Entries<S>, axes: [usize; 3]) -> S {
-    let (i, j, k) = (axes[0], axes[1], axes[2]);
-    let other = if i == k { 3 - i - j } else { j };
-    let (a, b) = if i == k {
-        (m.at(i, j), m.at(i, other))
-    } else {
-        (m.at(i, i), m.at(i, other))
-    };
+    let (a, b) = conditioning_entries(m, axes);
     (a * a + b * b).sqrt()
+}
+
+/// The two entries whose norm is the conditioning figure.
+#[inline(always)]
+fn conditioning_entries<S>(m: &impl Entries<S>, axes: [usize; 3]) -> (S, S) {
+    let (i, j, k) = (axes[0], axes[1], axes[2]);
+    if i == k {
+        (m.at(i, j), m.at(i, 3 - i - j))
+    } else {
+        (m.at(i, i), m.at(i, j))
+    }
+}
+
+/// The dual conditioning figure from its real part `kappa > 0` without a second square root:
+/// `d√(a² + b²) = (a a′ + b b′) / √(a² + b²)`.
+#[inline(always)]
+fn dual_conditioning<T: RealField + Copy>(
+    m: &impl Entries<Dual<T>>,
+    axes: [usize; 3],
+    kappa: T,
+) -> Dual<T> {
+    let (a, b) = conditioning_entries(m, axes);
+    Dual::new(kappa, (a.real * a.dual + b.real * b.dual) / kappa)
 }
 
 /// The middle angle from the conditioning figure: atan2 of both sine and cosine keeps β
@@ -435,7 +452,7 @@ fn extract_entries<T: RealField + Copy>(
         )
     } else {
         // the real formulas in dual arithmetic give the translations as the dual parts
-        let c = conditioning::<T, Dual<T>>(entries, axes);
+        let c = dual_conditioning(entries, axes, kappa);
         (intrinsic_angles(entries, axes, c), false, Vector3::zeros())
     };
     DualEulerExtraction {
