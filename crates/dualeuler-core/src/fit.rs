@@ -892,9 +892,10 @@ fn key_matrix<T: RealField + Copy>(s: &Matrix3<T>) -> Matrix4<T> {
     )
 }
 
-/// Determinant of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3.
-#[inline]
-fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
+/// The 2×2 minors of rows 0–1 (`s`) and rows 2–3 (`c`) of a 4×4 matrix, the Laplace expansion
+/// shared by the determinant and the adjugate.
+#[inline(always)]
+fn minors4<T: RealField + Copy>(a: &Matrix4<T>) -> ([T; 6], [T; 6]) {
     let m = |i, j| a[(i, j)];
     let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
     let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
@@ -908,6 +909,13 @@ fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
     let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
     let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
     let c0 = m(2, 0) * m(3, 1) - m(3, 0) * m(2, 1);
+    ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5])
+}
+
+/// Determinant of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3.
+#[inline]
+fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
+    let ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5]) = minors4(a);
     s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
 }
 
@@ -916,18 +924,7 @@ fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
 #[cfg(test)]
 fn adjugate4<T: RealField + Copy>(a: &Matrix4<T>) -> Matrix4<T> {
     let m = |i, j| a[(i, j)];
-    let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
-    let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
-    let s2 = m(0, 0) * m(1, 3) - m(1, 0) * m(0, 3);
-    let s3 = m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2);
-    let s4 = m(0, 1) * m(1, 3) - m(1, 1) * m(0, 3);
-    let s5 = m(0, 2) * m(1, 3) - m(1, 2) * m(0, 3);
-    let c5 = m(2, 2) * m(3, 3) - m(3, 2) * m(2, 3);
-    let c4 = m(2, 1) * m(3, 3) - m(3, 1) * m(2, 3);
-    let c3 = m(2, 1) * m(3, 2) - m(3, 1) * m(2, 2);
-    let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
-    let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
-    let c0 = m(2, 0) * m(3, 1) - m(3, 0) * m(2, 1);
+    let ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5]) = minors4(a);
     Matrix4::new(
         m(1, 1) * c5 - m(1, 2) * c4 + m(1, 3) * c3,
         -m(0, 1) * c5 + m(0, 2) * c4 - m(0, 3) * c3,
