@@ -4,6 +4,10 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv="$root/.venv"
+# Tests run in parallel and may all ask for the venv on a fresh clone: one creates it, the
+# others wait for it.
+exec 9>"$root/.venv.lock"
+flock 9
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv" >&2
 fi
