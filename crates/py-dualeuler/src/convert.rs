@@ -398,12 +398,18 @@ pub(crate) fn output<'py, T: Element>(
     batched: bool,
     frame_dims: &[usize],
 ) -> Bound<'py, PyArrayDyn<T>> {
+    PyArrayDyn::zeros(py, IxDyn(&output_dims(count, batched, frame_dims)), false)
+}
+
+/// The dimensions of an output of `count` frames of `frame_dims`, with the frame axis only
+/// when `batched`.
+fn output_dims(count: usize, batched: bool, frame_dims: &[usize]) -> Vec<usize> {
     let mut dims = Vec::with_capacity(frame_dims.len() + 1);
     if batched {
         dims.push(count);
     }
     dims.extend_from_slice(frame_dims);
-    PyArrayDyn::zeros(py, IxDyn(&dims), false)
+    dims
 }
 
 /// A new numpy array like [`output`] but from `numpy.empty`: its values are unspecified, for
@@ -418,12 +424,7 @@ pub(crate) fn output_to_fill<'py, T: Element>(
     batched: bool,
     frame_dims: &[usize],
 ) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
-    let mut dims = Vec::with_capacity(frame_dims.len() + 1);
-    if batched {
-        dims.push(count);
-    }
-    dims.extend_from_slice(frame_dims);
-    let shape = pyo3::types::PyTuple::new(py, dims)?;
+    let shape = pyo3::types::PyTuple::new(py, output_dims(count, batched, frame_dims))?;
     Ok(py
         .import("numpy")?
         .getattr("empty")?
@@ -542,11 +543,7 @@ pub(crate) fn to_array<'py, T: Element>(
     batched: bool,
     frame_dims: &[usize],
 ) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
-    let mut dims = Vec::with_capacity(frame_dims.len() + 1);
-    if batched {
-        dims.push(count);
-    }
-    dims.extend_from_slice(frame_dims);
+    let dims = output_dims(count, batched, frame_dims);
     let expected: usize = dims.iter().product();
     if data.len() != expected {
         return Err(internal(&format!(

@@ -73,69 +73,36 @@ impl ExtractSettings {
 }
 
 /// The continuity option (conventions §5): each result is moved to the solution nearest the
-/// previous valid frame's angles (the core's `nearest_to`).
+/// previous valid frame's angles (the core's `nearest_to`), across every chunk of a call.
 #[derive(Clone, Copy, PartialEq, Debug)]
-pub(crate) struct Continuity {
+struct Continuity {
     enabled: bool,
     previous: Option<[f64; 3]>,
 }
 
 impl Continuity {
-    /// Continuity on or off.
-    pub(crate) const fn new(enabled: bool) -> Self {
-        Self {
-            enabled,
-            previous: None,
+    /// Moves `e` next to the previous frame's solution when enabled (a test and nothing else
+    /// when not: it is inlined into the core's per-frame loop).
+    #[inline(always)]
+    fn follow(&mut self, e: &mut DualEulerExtraction<f64>) {
+        if self.enabled {
+            self.step(e);
         }
     }
 
-    /// `e`, moved next to the previous frame's solution when enabled.
-    #[inline]
-    fn follow(&mut self, mut e: DualEulerExtraction<f64>) -> DualEulerExtraction<f64> {
-        if self.enabled {
-            if let Some(p) = self.previous {
-                e.angles = nearest_to(&e.angles, &p);
-            }
-            self.previous = Some(e.angles.angles());
+    /// [`Self::follow`] when enabled (out of line, so that the disabled path stays small).
+    #[inline(never)]
+    fn step(&mut self, e: &mut DualEulerExtraction<f64>) {
+        if let Some(p) = self.previous {
+            e.angles = nearest_to(&e.angles, &p);
         }
-        e
+        self.previous = Some(e.angles.angles());
     }
 }
 
 /// The number of frames the batch loops hand to the core at a time (stack buffers of this
 /// many rotations: the core's `extract_each` then runs its sequence-specialised loop over them).
 pub(crate) const CHUNK: usize = 256;
-
-/// The extractions of frames `first + i`, the motions `x ↦ rotations[i] x + translations[i]`,
-/// handed to `sink(first + i, e)` after the continuity step (one `extract_each` call).
-///
-/// # Errors
-/// [`BatchError::Frame`] with the frame's index (`first + i`) when it is not a rigid motion.
-pub(crate) fn extract_run(
-    settings: &ExtractSettings,
-    continuity: &mut Continuity,
-    first: usize,
-    rotations: &[Matrix3<f64>],
-    translations: &[Vector3<f64>],
-    mut sink: impl FnMut(usize, &DualEulerExtraction<f64>),
-) -> Result<(), BatchError> {
-    extract_each(
-        settings.seq,
-        rotations,
-        translations,
-        &settings.options,
-        settings.tolerance,
-        false,
-        |i, e| sink(first + i, &continuity.follow(e)),
-    )
-    .map_err(|err| match err {
-        BatchError::Frame { index, error } => BatchError::Frame {
-            index: first + index,
-            error,
-        },
-        other @ BatchError::LengthMismatch { .. } => other,
-    })
-}
 
 /// The numpy arrays of an `Extraction` under construction.
 #[derive(Debug)]
@@ -148,7 +115,19 @@ pub(crate) struct ExtractionArrays<'py> {
     valid: Bound<'py, PyArrayDyn<bool>>,
 }
 
-/// Mutable views of [`ExtractionArrays`], written frame by frame while detached.
+/// What a call wrote, beyond the arrays: for the overflow error and the lock warning.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) struct Written {
+    /// The first valid frame with a non-finite result (an overflow), if any.
+    overflow: Option<usize>,
+    /// How many frames are locked.
+    locked: usize,
+    /// The first locked frame (0 when none is).
+    first_locked: usize,
+}
+
+/// Mutable views of [`ExtractionArrays`], written frame by frame while detached, with the
+/// call's continuity state and counts (so no second pass over the outputs).
 #[derive(Debug)]
 pub(crate) struct ExtractionOut<'a> {
     angles: &'a mut [f64],
@@ -157,35 +136,78 @@ pub(crate) struct ExtractionOut<'a> {
     locked: &'a mut [bool],
     unrepresented: &'a mut [f64],
     valid: &'a mut [bool],
-    unit: AngleUnit,
-    /// The first frame with a non-finite result (an overflow), if any.
-    pub overflow: Option<usize>,
+    settings: ExtractSettings,
+    continuity: Continuity,
+    /// The sum of every value [`Self::put`] wrote: finite unless one of them is not (an
+    /// overflow) or, rarely, the sum alone overflowed; [`Self::written`] then looks frame by
+    /// frame. One addition per frame instead of a test per value.
+    total: f64,
+    locked_count: usize,
+    first_locked: usize,
 }
 
 impl ExtractionOut<'_> {
+    /// The extractions of frames `first + i`, the motions `x ↦ rotations[i] x +
+    /// translations[i]` (one `extract_each` call), after the continuity step, written into
+    /// the arrays.
+    ///
+    /// # Errors
+    /// [`BatchError::Frame`] with the frame's index (`first + i`) when it is not a rigid motion.
+    pub(crate) fn extract(
+        &mut self,
+        first: usize,
+        rotations: &[Matrix3<f64>],
+        translations: &[Vector3<f64>],
+    ) -> Result<(), BatchError> {
+        let settings = self.settings;
+        extract_each(
+            settings.seq,
+            rotations,
+            translations,
+            &settings.options,
+            settings.tolerance,
+            false,
+            |i, mut e| {
+                self.continuity.follow(&mut e);
+                self.put(first + i, &e);
+            },
+        )
+        .map_err(|err| match err {
+            BatchError::Frame { index, error } => BatchError::Frame {
+                index: first + index,
+                error,
+            },
+            other @ BatchError::LengthMismatch { .. } => other,
+        })
+    }
+
     /// Writes the result of frame `n`. The arrays start zero-filled (`numpy.zeros`, whose
     /// pages the kernel maps lazily), so the zeros of `unrepresented` and the False of
     /// `locked` are not written: untouched pages cost no page fault.
-    pub(crate) fn put(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
-        let (a, d) = (e.angles.angles(), e.angles.displacements());
-        let angles = &mut self.angles[3 * n..3 * n + 3];
-        let translations = &mut self.translations[3 * n..3 * n + 3];
-        let mut finite = e.conditioning.is_finite();
-        for k in 0..3 {
-            angles[k] = self.unit.in_unit(a[k]);
-            translations[k] = d[k];
-            finite &= (a[k] + d[k]).is_finite();
-        }
+    #[inline(always)]
+    fn put(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
+        let unit = self.settings.unit;
+        let a = e.angles.angles().map(|x| unit.in_unit(x));
+        let d = e.angles.displacements();
+        self.angles[3 * n..3 * n + 3].copy_from_slice(&a);
+        self.translations[3 * n..3 * n + 3].copy_from_slice(&d);
         self.conditioning[n] = e.conditioning;
-        if e.locked {
-            self.locked[n] = true;
-            self.unrepresented[3 * n..3 * n + 3].copy_from_slice(e.unrepresented.as_slice());
-            finite &= e.unrepresented.iter().all(|x| x.is_finite());
-        }
         self.valid[n] = true;
-        if !finite && self.overflow.is_none() {
-            self.overflow = Some(n);
+        self.total += (a[0] + a[1] + a[2]) + (d[0] + d[1] + d[2]) + e.conditioning;
+        if e.locked {
+            self.put_locked(n, e);
         }
+    }
+
+    /// The lock flag and the unrepresented translation of a locked frame `n`.
+    fn put_locked(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
+        self.locked[n] = true;
+        self.unrepresented[3 * n..3 * n + 3].copy_from_slice(e.unrepresented.as_slice());
+        self.total += e.unrepresented.sum();
+        if self.locked_count == 0 {
+            self.first_locked = n;
+        }
+        self.locked_count += 1;
     }
 
     /// Marks frame `n` as without a result: NaN outputs, not locked, not valid.
@@ -196,6 +218,29 @@ impl ExtractionOut<'_> {
         self.conditioning[n] = f64::NAN;
         self.locked[n] = false;
         self.valid[n] = false;
+    }
+
+    /// The counts of the call, with the first valid frame whose results are not all finite
+    /// (searched only when the running total says there may be one).
+    fn written(&self) -> Written {
+        let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
+        let overflow = if self.total.is_finite() {
+            None
+        } else {
+            (0..self.valid.len()).find(|&n| {
+                let v = 3 * n..3 * n + 3;
+                self.valid[n]
+                    && !(self.conditioning[n].is_finite()
+                        && finite(&self.angles[v.clone()])
+                        && finite(&self.translations[v.clone()])
+                        && finite(&self.unrepresented[v]))
+            })
+        };
+        Written {
+            overflow,
+            locked: self.locked_count,
+            first_locked: self.first_locked,
+        }
     }
 }
 
@@ -224,9 +269,9 @@ impl<'py> ExtractionArrays<'py> {
     /// A `RuntimeError` for a panic inside `f` (see [`guarded`]); `f`'s own result otherwise.
     pub(crate) fn fill<R: Send>(
         &self,
-        unit: AngleUnit,
+        settings: &ExtractSettings,
         f: impl FnOnce(&mut ExtractionOut<'_>) -> R + Send,
-    ) -> PyResult<(R, Option<usize>)> {
+    ) -> PyResult<(R, Written)> {
         let py = self.angles.py();
         let mut angles = self.angles.readwrite();
         let mut translations = self.translations.readwrite();
@@ -241,11 +286,16 @@ impl<'py> ExtractionArrays<'py> {
             locked: locked.as_slice_mut().map_err(not_contiguous)?,
             unrepresented: unrepresented.as_slice_mut().map_err(not_contiguous)?,
             valid: valid.as_slice_mut().map_err(not_contiguous)?,
-            unit,
-            overflow: None,
+            settings: *settings,
+            continuity: Continuity {
+                enabled: settings.continuous,
+                previous: None,
+            },
+            total: 0.0,
+            locked_count: 0,
+            first_locked: 0,
         };
-        let result = py.detach(|| guarded(|| f(&mut out)))?;
-        Ok((result, out.overflow))
+        py.detach(|| guarded(|| (f(&mut out), out.written())))
     }
 
     /// The `Extraction` of `seq`, after the overflow check and the one `GimbalLockWarning`.
@@ -256,24 +306,16 @@ impl<'py> ExtractionArrays<'py> {
     pub(crate) fn finish(
         self,
         settings: &ExtractSettings,
-        overflow: Option<usize>,
+        written: Written,
     ) -> PyResult<Extraction> {
         let py = self.angles.py();
-        if let Some(n) = overflow {
+        if let Some(n) = written.overflow {
             return Err(NonFiniteError::new_err(format!(
                 "the result is not finite at frame {n}: the inputs are too large (overflow)"
             )));
         }
-        let (locked_count, first) = {
-            let locked = self.locked.readonly();
-            let flags = locked.as_slice().map_err(not_contiguous)?;
-            (
-                flags.iter().filter(|&&l| l).count(),
-                flags.iter().position(|&l| l).unwrap_or(0),
-            )
-        };
-        if locked_count > 0 {
-            warn_locked(py, settings, self.locked.len(), locked_count, first)?;
+        if written.locked > 0 {
+            warn_locked(py, settings, self.locked.len(), &written)?;
         }
         Ok(Extraction {
             sequence: settings.seq.to_string(),
@@ -292,14 +334,13 @@ fn warn_locked(
     py: Python<'_>,
     settings: &ExtractSettings,
     frames: usize,
-    locked_count: usize,
-    first: usize,
+    written: &Written,
 ) -> PyResult<()> {
     let message = format!(
-        "{locked_count} of {frames} frames at the gimbal lock of {} (conditioning below {:e}; \
-         first at frame {first}): the third angle and translation are set to 0 there; \
+        "{} of {frames} frames at the gimbal lock of {} (conditioning below {:e}; \
+         first at frame {}): the third angle and translation are set to 0 there; \
          see .locked and .unrepresented",
-        settings.seq, settings.options.lock_threshold
+        written.locked, settings.seq, settings.options.lock_threshold, written.first_locked
     );
     let message = CString::new(message).map_err(|err| PyValueError::new_err(err.to_string()))?;
     PyErr::warn(py, &py.get_type::<GimbalLockWarning>(), &message, 1)
@@ -313,39 +354,29 @@ fn warn_locked(
 /// # Errors
 /// [`BatchError::Frame`] for the first frame that is not a rigid motion.
 pub(crate) fn extract_frames(
-    settings: &ExtractSettings,
     rotations: &[f64],
     translations: &[Vector3<f64>],
     count: usize,
     out: &mut ExtractionOut<'_>,
 ) -> Result<(), BatchError> {
-    let mut continuity = Continuity::new(settings.continuous);
-    let r_step = usize::from(rotations.len() > 9);
-    let t_step = usize::from(translations.len() > 1);
+    let (rows, _) = rotations.as_chunks::<9>();
+    let single_t = (translations.len() == 1).then(|| [translations[0]; CHUNK]);
     let mut r_buffer = [Matrix3::zeros(); CHUNK];
-    let mut t_buffer = [Vector3::zeros(); CHUNK];
+    if let [single] = rows {
+        r_buffer.fill(matrix_from_rows(single));
+    }
     for first in (0..count).step_by(CHUNK) {
         let k = CHUNK.min(count - first);
-        for (i, r) in r_buffer[..k].iter_mut().enumerate() {
-            let j = (first + i) * r_step;
-            *r = matrix_from_rows(&rotations[9 * j..9 * j + 9]);
+        if rows.len() > 1 {
+            for (r, frame) in r_buffer[..k].iter_mut().zip(&rows[first..first + k]) {
+                *r = matrix_from_rows(frame);
+            }
         }
-        let t = if t_step == 1 {
-            &translations[first..first + k]
-        } else {
-            t_buffer[..k].fill(translations[0]);
-            &t_buffer[..k]
+        let t = match &single_t {
+            Some(t) => &t[..k],
+            None => &translations[first..first + k],
         };
-        extract_run(
-            settings,
-            &mut continuity,
-            first,
-            &r_buffer[..k],
-            t,
-            |n, e| {
-                out.put(n, e);
-            },
-        )?;
+        out.extract(first, &r_buffer[..k], t)?;
     }
     Ok(())
 }
@@ -427,12 +458,26 @@ pub(crate) fn extraction_error(
 #[pyclass(frozen, module = "dualeuler._core")]
 #[derive(Debug)]
 pub(crate) struct Extraction {
+    /// The sequence the angles belong to.
+    #[pyo3(get)]
     sequence: String,
+    /// Rotation angles, shape (N, 3) or (3,).
+    #[pyo3(get)]
     angles: Py<PyArrayDyn<f64>>,
+    /// Translations along the screw axes, shape (N, 3) or (3,).
+    #[pyo3(get)]
     translations: Py<PyArrayDyn<f64>>,
+    /// Conditioning figures, shape (N,) or ().
+    #[pyo3(get)]
     conditioning: Py<PyArrayDyn<f64>>,
+    /// Gimbal-lock flags, shape (N,) or ().
+    #[pyo3(get)]
     locked: Py<PyArrayDyn<bool>>,
+    /// Unrepresentable parts of the translation, shape (N, 3) or (3,).
+    #[pyo3(get)]
     unrepresented: Py<PyArrayDyn<f64>>,
+    /// Whether each frame has a result, shape (N,) or ().
+    #[pyo3(get)]
     valid: Py<PyArrayDyn<bool>>,
 }
 
@@ -487,65 +532,22 @@ impl Extraction {
         })
     }
 
-    /// The sequence the angles belong to.
-    #[getter]
-    fn sequence(&self) -> &str {
-        &self.sequence
-    }
-
-    /// Rotation angles, shape (N, 3) or (3,).
-    #[getter]
-    fn angles<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.angles.bind(py).clone()
-    }
-
-    /// Translations along the screw axes, shape (N, 3) or (3,).
-    #[getter]
-    fn translations<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.translations.bind(py).clone()
-    }
-
-    /// Conditioning figures, shape (N,) or ().
-    #[getter]
-    fn conditioning<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.conditioning.bind(py).clone()
-    }
-
-    /// Gimbal-lock flags, shape (N,) or ().
-    #[getter]
-    fn locked<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
-        self.locked.bind(py).clone()
-    }
-
-    /// Unrepresentable parts of the translation, shape (N, 3) or (3,).
-    #[getter]
-    fn unrepresented<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.unrepresented.bind(py).clone()
-    }
-
-    /// Whether each frame has a result, shape (N,) or ().
-    #[getter]
-    fn valid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
-        self.valid.bind(py).clone()
-    }
-
     fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.angles(py), self.translations(py)])?.try_iter()
+        PyTuple::new(py, [self.angles.bind(py), self.translations.bind(py)])?.try_iter()
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
         let this = slf.get();
         let args = (
-            this.sequence.clone(),
-            this.angles(py),
-            this.translations(py),
-            this.conditioning(py),
-            this.locked(py),
-            this.unrepresented(py),
-            this.valid(py),
+            &this.sequence,
+            &this.angles,
+            &this.translations,
+            &this.conditioning,
+            &this.locked,
+            &this.unrepresented,
+            &this.valid,
         );
-        (slf.get_type(), args).into_pyobject(py)
+        (slf.get_type(), args).into_pyobject(slf.py())
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
@@ -641,9 +643,7 @@ pub(crate) fn extract_py<'py>(
     let (count, batched) = broadcast(&rotations, &translations)?;
     let arrays = ExtractionArrays::new(py, count, batched)?;
     let (r, v) = (rotations.values()?, translations.vectors()?);
-    let (result, overflow) = arrays.fill(settings.unit, |out| {
-        extract_frames(&settings, r, v, count, out)
-    })?;
+    let (result, written) = arrays.fill(&settings, |out| extract_frames(r, v, count, out))?;
     result.map_err(|err| extraction_error(&err, &rotations, &translations))?;
-    arrays.finish(&settings, overflow)
+    arrays.finish(&settings, written)
 }

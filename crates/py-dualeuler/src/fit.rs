@@ -18,10 +18,10 @@ use numpy::{
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyIterator, PyList, PyTuple};
+use pyo3::types::{PyIterator, PyTuple};
 
 use crate::convert::{
-    Borrowed, FrameShape, Frames, Layout, Nan, borrow_with, frames_with, non_negative,
+    Borrowed, FrameShape, Frames, Layout, Nan, borrow_with, frames_with, internal, non_negative,
     not_contiguous, output, put_rows, real_array, shape_text,
 };
 use crate::error::{FitError, FitWarning, NonFiniteError, ShapeError, guarded};
@@ -59,6 +59,28 @@ const STATUS_NAMES: [&str; 7] = [
     "stalled",
     "qp_failed",
 ];
+
+/// The characters of a `status` string: numpy's `U15` (the longest name) holds 15 UCS-4 code
+/// points per element, zero-padded.
+const STATUS_WIDTH: usize = 15;
+
+/// [`STATUS_NAMES`] as numpy stores them in a `U15` array (the names are ASCII).
+const STATUS_TEXT: [[u32; STATUS_WIDTH]; 7] = {
+    let mut text = [[0; STATUS_WIDTH]; 7];
+    let mut k = 0;
+    while k < STATUS_NAMES.len() {
+        let name = STATUS_NAMES[k].as_bytes();
+        assert!(name.len() <= STATUS_WIDTH);
+        let mut i = 0;
+        while i < name.len() {
+            assert!(name[i].is_ascii());
+            text[k][i] = name[i] as u32;
+            i += 1;
+        }
+        k += 1;
+    }
+    text
+};
 
 impl Status {
     /// The status of a frame of the core's batch fit.
@@ -438,19 +460,6 @@ impl Failures {
     }
 }
 
-/// The `status` array of per-frame codes.
-///
-/// # Errors
-/// Only if numpy fails.
-fn status_array<'py>(codes: &Bound<'py, PyArrayDyn<u8>>) -> PyResult<Bound<'py, PyUntypedArray>> {
-    let py = codes.py();
-    let asarray = py.import("numpy")?.getattr("asarray")?;
-    let names = asarray.call1((PyList::new(py, STATUS_NAMES)?,))?;
-    Ok(asarray
-        .call1((names.get_item(codes)?,))?
-        .cast_into::<PyUntypedArray>()?)
-}
-
 /// The result of `fit`.
 ///
 /// Unpacks as ``R, t = fit(...)``. Pickles. Frames that could not be fitted (batch form only)
@@ -498,14 +507,31 @@ fn status_array<'py>(codes: &Bound<'py, PyArrayDyn<u8>>) -> PyResult<Bound<'py, 
 #[pyclass(frozen, module = "dualeuler._core")]
 #[derive(Debug)]
 pub(crate) struct FitReport {
+    /// Fitted rotations, shape (N, 3, 3) or (3, 3).
+    #[pyo3(get)]
     rotation: Py<PyArrayDyn<f64>>,
+    /// Fitted translations, shape (N, 3) or (3,).
+    #[pyo3(get)]
     translation: Py<PyArrayDyn<f64>>,
+    /// The dual parts ``S = [t]x R`` (read through ``dual_matrix``).
     dual: Py<PyArrayDyn<f64>>,
+    /// Weighted RMS residuals, shape (N,) or ().
+    #[pyo3(get)]
     rms: Py<PyArrayDyn<f64>>,
+    /// Per-marker residual distances, shape (N, M) or (M,).
+    #[pyo3(get)]
     residuals: Py<PyArrayDyn<f64>>,
+    /// Whether each frame has a fit, shape (N,) or ().
+    #[pyo3(get)]
     valid: Py<PyArrayDyn<bool>>,
+    /// Frame outcomes, shape (N,) or ().
+    #[pyo3(get)]
     status: Py<PyUntypedArray>,
+    /// QP subproblems per frame (``method="paper"``), else None.
+    #[pyo3(get)]
     iterations: Option<Py<PyArrayDyn<i64>>>,
+    /// Constraint violation per frame (``method="paper"``), else None.
+    #[pyo3(get)]
     constraint_violation: Option<Py<PyArrayDyn<f64>>>,
 }
 
@@ -565,81 +591,30 @@ impl FitReport {
         })
     }
 
-    /// Fitted rotations, shape (N, 3, 3) or (3, 3).
-    #[getter]
-    fn rotation<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.rotation.bind(py).clone()
-    }
-
-    /// Fitted translations, shape (N, 3) or (3,).
-    #[getter]
-    fn translation<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.translation.bind(py).clone()
-    }
-
     /// The dual transformation matrices ``(R, S)``, ``S = [t]x R``.
     #[getter]
     fn dual_matrix<'py>(&self, py: Python<'py>) -> (Array<'py>, Array<'py>) {
-        (self.rotation(py), self.dual.bind(py).clone())
-    }
-
-    /// Weighted RMS residuals, shape (N,) or ().
-    #[getter]
-    fn rms<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.rms.bind(py).clone()
-    }
-
-    /// Per-marker residual distances, shape (N, M) or (M,).
-    #[getter]
-    fn residuals<'py>(&self, py: Python<'py>) -> Array<'py> {
-        self.residuals.bind(py).clone()
-    }
-
-    /// Whether each frame has a fit, shape (N,) or ().
-    #[getter]
-    fn valid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
-        self.valid.bind(py).clone()
-    }
-
-    /// Frame outcomes, shape (N,) or ().
-    #[getter]
-    fn status<'py>(&self, py: Python<'py>) -> Bound<'py, PyUntypedArray> {
-        self.status.bind(py).clone()
-    }
-
-    /// QP subproblems per frame (``method="paper"``), else None.
-    #[getter]
-    fn iterations<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<i64>>> {
-        self.iterations.as_ref().map(|a| a.bind(py).clone())
-    }
-
-    /// Constraint violation per frame (``method="paper"``), else None.
-    #[getter]
-    fn constraint_violation<'py>(&self, py: Python<'py>) -> Option<Array<'py>> {
-        self.constraint_violation
-            .as_ref()
-            .map(|a| a.bind(py).clone())
+        (self.rotation.bind(py).clone(), self.dual.bind(py).clone())
     }
 
     fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.rotation(py), self.translation(py)])?.try_iter()
+        PyTuple::new(py, [self.rotation.bind(py), self.translation.bind(py)])?.try_iter()
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
         let this = slf.get();
         let args = (
-            this.rotation(py),
-            this.translation(py),
-            this.dual.bind(py).clone(),
-            this.rms(py),
-            this.residuals(py),
-            this.valid(py),
-            this.status(py),
-            this.iterations(py),
-            this.constraint_violation(py),
+            &this.rotation,
+            &this.translation,
+            &this.dual,
+            &this.rms,
+            &this.residuals,
+            &this.valid,
+            &this.status,
+            &this.iterations,
+            &this.constraint_violation,
         );
-        (slf.get_type(), args).into_pyobject(py)
+        (slf.get_type(), args).into_pyobject(slf.py())
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
@@ -653,24 +628,199 @@ impl FitReport {
     }
 }
 
-/// Mutable views of the `FitReport` arrays under construction.
+/// The numpy arrays of a `FitReport` under construction.
+#[derive(Debug)]
+struct FitArrays<'py> {
+    rotation: Array<'py>,
+    translation: Array<'py>,
+    dual: Array<'py>,
+    rms: Array<'py>,
+    residuals: Array<'py>,
+    valid: Bound<'py, PyArrayDyn<bool>>,
+    /// `(N,)` numpy strings (`U15`), with a frame axis even for a single frame: a 0-d array
+    /// cannot be viewed as its code points ([`Self::finish`] drops the axis).
+    status: Bound<'py, PyUntypedArray>,
+    /// `status` viewed as `uint32`, [`STATUS_WIDTH`] code points per frame: the loops write
+    /// the strings straight into it (no array of codes, no second pass).
+    status_text: Bound<'py, PyArrayDyn<u32>>,
+    /// `method="paper"`: iterations and constraint violations.
+    paper: Option<(Bound<'py, PyArrayDyn<i64>>, Array<'py>)>,
+    batched: bool,
+}
+
+impl<'py> FitArrays<'py> {
+    /// Arrays for `count` frames of `m` markers (frame axis only when `batched`).
+    ///
+    /// # Errors
+    /// Only if numpy fails to allocate.
+    fn new(py: Python<'py>, count: usize, batched: bool, m: usize, paper: bool) -> PyResult<Self> {
+        let numpy = py.import("numpy")?;
+        let status = numpy
+            .getattr("empty")?
+            .call1((count, format!("U{STATUS_WIDTH}")))?;
+        let status_text = status
+            .call_method1("view", (numpy.getattr("uint32")?,))?
+            .cast_into::<PyArrayDyn<u32>>()?;
+        Ok(Self {
+            rotation: output(py, count, batched, &[3, 3]),
+            translation: output(py, count, batched, &[3]),
+            dual: output(py, count, batched, &[3, 3]),
+            rms: output(py, count, batched, &[]),
+            residuals: output(py, count, batched, &[m]),
+            valid: output(py, count, batched, &[]),
+            status: status.cast_into::<PyUntypedArray>()?,
+            status_text,
+            paper: paper.then(|| {
+                (
+                    output(py, count, batched, &[]),
+                    output(py, count, batched, &[]),
+                )
+            }),
+            batched,
+        })
+    }
+
+    /// Runs `f` on mutable views of the arrays while detached from the interpreter, then
+    /// looks for an overflow.
+    ///
+    /// # Errors
+    /// A `RuntimeError` for a panic inside `f`; `NonFiniteError` for a valid frame whose fit
+    /// is not finite.
+    fn fill<R: Send>(&self, f: impl FnOnce(&mut FitOut<'_>) -> R + Send) -> PyResult<R> {
+        let py = self.rotation.py();
+        let (mut r, mut t, mut d) = (
+            self.rotation.readwrite(),
+            self.translation.readwrite(),
+            self.dual.readwrite(),
+        );
+        let (mut s, mut e) = (self.rms.readwrite(), self.residuals.readwrite());
+        let (mut v, mut c) = (self.valid.readwrite(), self.status_text.readwrite());
+        let mut paper = self
+            .paper
+            .as_ref()
+            .map(|(i, x)| (i.readwrite(), x.readwrite()));
+        let mut out = FitOut {
+            rotation: r.as_slice_mut().map_err(not_contiguous)?,
+            translation: bytemuck::try_cast_slice_mut(t.as_slice_mut().map_err(not_contiguous)?)
+                .map_err(|e| internal(&e.to_string()))?,
+            dual: d.as_slice_mut().map_err(not_contiguous)?,
+            rms: s.as_slice_mut().map_err(not_contiguous)?,
+            residuals: e.as_slice_mut().map_err(not_contiguous)?,
+            valid: v.as_slice_mut().map_err(not_contiguous)?,
+            status: c.as_slice_mut().map_err(not_contiguous)?,
+            paper: match &mut paper {
+                Some((i, x)) => Some((
+                    i.as_slice_mut().map_err(not_contiguous)?,
+                    x.as_slice_mut().map_err(not_contiguous)?,
+                )),
+                None => None,
+            },
+            total: 0.0,
+        };
+        let (result, overflow) = py.detach(|| guarded(|| (f(&mut out), out.overflow())))?;
+        match overflow {
+            None => Ok(result),
+            Some(n) => Err(NonFiniteError::new_err(format!(
+                "the fit of frame {n} is not finite: the coordinates are too large (overflow)"
+            ))),
+        }
+    }
+
+    /// The report.
+    ///
+    /// # Errors
+    /// Only if numpy fails.
+    fn finish(self) -> PyResult<FitReport> {
+        let py = self.status.py();
+        let status = if self.batched {
+            self.status
+        } else {
+            self.status
+                .call_method1("reshape", (PyTuple::empty(py),))?
+                .cast_into::<PyUntypedArray>()?
+        };
+        let (iterations, violation) = self.paper.unzip();
+        FitReport::new(
+            self.rotation,
+            self.translation,
+            self.dual,
+            self.rms,
+            self.residuals,
+            self.valid,
+            status,
+            iterations,
+            violation,
+        )
+    }
+}
+
+/// Mutable views of [`FitArrays`], written frame by frame while detached.
 #[derive(Debug)]
 struct FitOut<'a> {
     rotation: &'a mut [f64],
-    translation: &'a mut [f64],
+    translation: &'a mut [Vector3<f64>],
     dual: &'a mut [f64],
     rms: &'a mut [f64],
     residuals: &'a mut [f64],
     valid: &'a mut [bool],
-    codes: &'a mut [u8],
-    iterations: &'a mut [i64],
-    constraint_violation: &'a mut [f64],
+    status: &'a mut [u32],
+    paper: Option<(&'a mut [i64], &'a mut [f64])>,
+    /// The sum of the rotations and translations of the valid frames: finite unless one of
+    /// them is not (an overflow) or, rarely, the sum alone overflowed ([`Self::overflow`]).
+    total: f64,
 }
 
-/// Fits every frame of `markers` (`m` per frame) into `out`.
+impl FitOut<'_> {
+    /// Frame `n`'s rotation (its translation is in place), dual part, validity and status.
+    #[inline(always)]
+    fn put_fitted(&mut self, n: usize, rotation: &Matrix3<f64>, status: Status) {
+        let t = self.translation[n];
+        let dual = DualMatrix3::from_rotation_translation(rotation, &t);
+        put_rows(rotation, &mut self.rotation[9 * n..9 * n + 9]);
+        put_rows(&dual.dual, &mut self.dual[9 * n..9 * n + 9]);
+        self.valid[n] = true;
+        self.put_status(n, status);
+        self.total += rotation.sum() + t.sum();
+    }
+
+    /// Marks frame `n` as without a fit: NaN outputs (residuals are the fitter's), not valid.
+    fn put_invalid(&mut self, n: usize, status: Status) {
+        self.rotation[9 * n..9 * n + 9].fill(f64::NAN);
+        self.dual[9 * n..9 * n + 9].fill(f64::NAN);
+        self.translation[n] = Vector3::repeat(f64::NAN);
+        self.rms[n] = f64::NAN;
+        self.valid[n] = false;
+        self.put_status(n, status);
+        if let Some((_, violation)) = &mut self.paper {
+            violation[n] = f64::NAN;
+        }
+    }
+
+    fn put_status(&mut self, n: usize, status: Status) {
+        self.status[STATUS_WIDTH * n..STATUS_WIDTH * (n + 1)]
+            .copy_from_slice(&STATUS_TEXT[status as usize]);
+    }
+
+    /// The first valid frame whose rotation or translation is not finite (searched only when
+    /// the running total says there may be one).
+    fn overflow(&self) -> Option<usize> {
+        if self.total.is_finite() {
+            return None;
+        }
+        let finite = |s: &[f64]| s.iter().all(|x| x.is_finite());
+        (0..self.valid.len()).find(|&n| {
+            self.valid[n]
+                && !(finite(&self.rotation[9 * n..9 * n + 9])
+                    && finite(self.translation[n].as_slice()))
+        })
+    }
+}
+
+/// Fits every frame of `markers` (`m` per frame) into `out`; the residuals are written
+/// straight into their array by the fitter.
 ///
 /// # Errors
-/// The core's error for an infinite coordinate (its index is `frame · m + marker`).
+/// The frame and the core's error for an infinite coordinate.
 fn fit_frames(
     fitter: &Fitter<'_>,
     markers: &[Vector3<f64>],
@@ -682,24 +832,16 @@ fn fit_frames(
         let residuals = &mut out.residuals[n * m..(n + 1) * m];
         match fitter.fit(frame, Some(residuals)) {
             Ok(fit) => {
-                let dual = DualMatrix3::from_rotation_translation(&fit.rotation, &fit.translation);
-                put_rows(&fit.rotation, &mut out.rotation[9 * n..9 * n + 9]);
-                put_rows(&dual.dual, &mut out.dual[9 * n..9 * n + 9]);
-                out.translation[3 * n..3 * n + 3].copy_from_slice(fit.translation.as_slice());
+                out.translation[n] = fit.translation;
                 out.rms[n] = fit.rms;
-                out.valid[n] = true;
-                out.codes[n] = fit.status as u8;
-                out.iterations[n] = i64::try_from(fit.iterations).unwrap_or(i64::MAX);
-                out.constraint_violation[n] = fit.constraint_violation;
+                out.put_fitted(n, &fit.rotation, fit.status);
+                if let Some((iterations, violation)) = &mut out.paper {
+                    iterations[n] = i64::try_from(fit.iterations).unwrap_or(i64::MAX);
+                    violation[n] = fit.constraint_violation;
+                }
             }
             Err(FrameFailure::Flagged(status, message)) => {
-                out.rotation[9 * n..9 * n + 9].fill(f64::NAN);
-                out.dual[9 * n..9 * n + 9].fill(f64::NAN);
-                out.translation[3 * n..3 * n + 3].fill(f64::NAN);
-                out.rms[n] = f64::NAN;
-                out.valid[n] = false;
-                out.codes[n] = status as u8;
-                out.constraint_violation[n] = f64::NAN;
+                out.put_invalid(n, status);
                 failures.add(n, status, message);
             }
             Err(FrameFailure::Fatal(e)) => return Err((n, e)),
@@ -800,79 +942,12 @@ pub(crate) fn fit_py<'py>(
     let args = FitArgs::new(reference, markers, weights, collinearity_tolerance, method)?;
     let fitter = args.fitter()?;
     let (count, batched, m) = (args.markers.count, args.markers.batched, args.count);
-    let rotation = output::<f64>(py, count, batched, &[3, 3]);
-    let translation = output::<f64>(py, count, batched, &[3]);
-    let dual = output::<f64>(py, count, batched, &[3, 3]);
-    let rms = output::<f64>(py, count, batched, &[]);
-    let residuals = output::<f64>(py, count, batched, &[m]);
-    let valid = output::<bool>(py, count, batched, &[]);
-    let codes = output::<u8>(py, count, batched, &[]);
-    let iterations = output::<i64>(py, count, batched, &[]);
-    let violation = output::<f64>(py, count, batched, &[]);
-    let markers = args.markers.vectors()?;
-    let failures = {
-        let (mut r, mut t, mut d) = (
-            rotation.readwrite(),
-            translation.readwrite(),
-            dual.readwrite(),
-        );
-        let (mut s, mut e) = (rms.readwrite(), residuals.readwrite());
-        let (mut v, mut c) = (valid.readwrite(), codes.readwrite());
-        let (mut i, mut x) = (iterations.readwrite(), violation.readwrite());
-        let mut out = FitOut {
-            rotation: r.as_slice_mut().map_err(not_contiguous)?,
-            translation: t.as_slice_mut().map_err(not_contiguous)?,
-            dual: d.as_slice_mut().map_err(not_contiguous)?,
-            rms: s.as_slice_mut().map_err(not_contiguous)?,
-            residuals: e.as_slice_mut().map_err(not_contiguous)?,
-            valid: v.as_slice_mut().map_err(not_contiguous)?,
-            codes: c.as_slice_mut().map_err(not_contiguous)?,
-            iterations: i.as_slice_mut().map_err(not_contiguous)?,
-            constraint_violation: x.as_slice_mut().map_err(not_contiguous)?,
-        };
-        py.detach(|| guarded(|| fit_frames(&fitter, markers, m, &mut out)))?
-            .map_err(|(n, e)| frame_fit_error(n, &e, batched))?
-    };
-    ensure_finite_fits(&rotation, &translation, &valid)?;
-    failures.report(py, count, batched)?;
     let paper = args.method == Method::Paper;
-    FitReport::new(
-        rotation,
-        translation,
-        dual,
-        rms,
-        residuals,
-        valid,
-        status_array(&codes)?,
-        paper.then_some(iterations),
-        paper.then_some(violation),
-    )
-}
-
-/// Valid frames must have finite outputs: an overflow (coordinates near `f64::MAX`) is an
-/// error, not a silent infinity. Invalid frames are NaN by design.
-fn ensure_finite_fits(
-    rotation: &Array<'_>,
-    translation: &Array<'_>,
-    valid: &Bound<'_, PyArrayDyn<bool>>,
-) -> PyResult<()> {
-    let (r, t, v) = (
-        rotation.readonly(),
-        translation.readonly(),
-        valid.readonly(),
-    );
-    let (r, t, v) = (
-        r.as_slice().map_err(not_contiguous)?,
-        t.as_slice().map_err(not_contiguous)?,
-        v.as_slice().map_err(not_contiguous)?,
-    );
-    let finite = |s: &[f64]| s.iter().all(|x| x.is_finite());
-    for (k, &ok) in v.iter().enumerate() {
-        if ok && !(finite(&r[9 * k..9 * k + 9]) && finite(&t[3 * k..3 * k + 3])) {
-            return Err(NonFiniteError::new_err(format!(
-                "the fit of frame {k} is not finite: the coordinates are too large (overflow)"
-            )));
-        }
-    }
-    Ok(())
+    let arrays = FitArrays::new(py, count, batched, m, paper)?;
+    let markers = args.markers.vectors()?;
+    let failures = arrays
+        .fill(|out| fit_frames(&fitter, markers, m, out))?
+        .map_err(|(n, e)| frame_fit_error(n, &e, batched))?;
+    failures.report(py, count, batched)?;
+    arrays.finish()
 }

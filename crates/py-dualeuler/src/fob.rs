@@ -133,12 +133,26 @@ struct Counts {
 #[pyclass(frozen, module = "dualeuler._core")]
 #[derive(Debug)]
 pub(crate) struct Records {
+    /// The record format.
+    #[pyo3(get)]
     format: &'static str,
+    /// FBB addresses, shape (N,).
+    #[pyo3(get)]
     bird: Py<PyArrayDyn<u8>>,
+    /// Receive times in seconds, shape (N,), or None.
+    #[pyo3(get)]
     time: Option<Py<PyArrayDyn<f64>>>,
+    /// Positions in millimetres, shape (N, 3), or None.
+    #[pyo3(get)]
     position: Option<Py<PyArrayDyn<f64>>>,
+    /// Sensor orientations ``R_s``, shape (N, 3, 3), or None.
+    #[pyo3(get)]
     rotation: Option<Py<PyArrayDyn<f64>>>,
+    /// The raw words, shape (N, W).
+    #[pyo3(get)]
     raw: Py<PyArrayDyn<i16>>,
+    /// Button bytes, shape (N,), or None.
+    #[pyo3(get)]
     button: Option<Py<PyArrayDyn<u8>>>,
     counts: Counts,
 }
@@ -208,48 +222,6 @@ impl Records {
 
 #[pymethods]
 impl Records {
-    /// The record format.
-    #[getter]
-    fn format(&self) -> &'static str {
-        self.format
-    }
-
-    /// FBB addresses, shape (N,).
-    #[getter]
-    fn bird<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
-        self.bird.bind(py).clone()
-    }
-
-    /// Receive times in seconds, shape (N,), or None.
-    #[getter]
-    fn time<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<f64>>> {
-        self.time.as_ref().map(|a| a.bind(py).clone())
-    }
-
-    /// Positions in millimetres, shape (N, 3), or None.
-    #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<f64>>> {
-        self.position.as_ref().map(|a| a.bind(py).clone())
-    }
-
-    /// Sensor orientations ``R_s``, shape (N, 3, 3), or None.
-    #[getter]
-    fn rotation<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<f64>>> {
-        self.rotation.as_ref().map(|a| a.bind(py).clone())
-    }
-
-    /// The raw words, shape (N, W).
-    #[getter]
-    fn raw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i16>> {
-        self.raw.bind(py).clone()
-    }
-
-    /// Button bytes, shape (N,), or None.
-    #[getter]
-    fn button<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<u8>>> {
-        self.button.as_ref().map(|a| a.bind(py).clone())
-    }
-
     /// Bytes discarded in the stream.
     #[getter]
     fn dropped_bytes(&self) -> u64 {

@@ -16,8 +16,7 @@ use pyo3::prelude::*;
 
 use crate::error::batch_error;
 use crate::extraction::{
-    CHUNK, Continuity, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut,
-    default_lock_threshold, extract_run,
+    CHUNK, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut, default_lock_threshold,
 };
 use crate::fit::{Failures, FitArgs, Fitter, FrameFailure, Status, frame_fit_error};
 
@@ -30,66 +29,75 @@ enum Stop {
     Extract(BatchError),
 }
 
-/// Fits and extracts every frame of `markers` (`m` per frame) into `out`.
+/// The extraction arrays with the frames that could not be fitted.
+struct Results<'o, 'a> {
+    out: &'o mut ExtractionOut<'a>,
+    failures: Failures,
+}
+
+impl Results<'_, '_> {
+    /// Frame `n` could not be fitted: NaN outputs, counted for the warning.
+    fn failed(&mut self, n: usize, status: Status, message: String) {
+        self.out.put_invalid(n);
+        self.failures.add(n, status, message);
+    }
+}
+
+/// Fits and extracts every frame of `markers` (`m` per frame) into `out`: for the closed form
+/// of a batch [`CHUNK`] frames at a time, otherwise frame by frame (the paper's method, and a
+/// single frame, whose error message is the core's).
 fn fit_and_extract(
     fitter: &Fitter<'_>,
-    settings: &ExtractSettings,
     markers: &[Vector3<f64>],
     m: usize,
     batched: bool,
     out: &mut ExtractionOut<'_>,
 ) -> Result<Failures, Stop> {
+    let mut results = Results {
+        out,
+        failures: Failures::default(),
+    };
     match fitter {
         Fitter::ClosedForm(reference) if batched => {
-            fit_and_extract_chunks(reference, settings, markers, m, out)
+            fit_and_extract_chunks(reference, markers, m, &mut results)?;
         }
-        _ => fit_and_extract_frames(fitter, settings, markers, m, out),
+        _ => fit_and_extract_frames(fitter, markers, m, &mut results)?,
     }
+    Ok(results.failures)
 }
 
-/// [`fit_and_extract`] frame by frame (the paper's method, and a single frame, whose error
-/// message is the core's).
+/// [`fit_and_extract`] frame by frame.
 fn fit_and_extract_frames(
     fitter: &Fitter<'_>,
-    settings: &ExtractSettings,
     markers: &[Vector3<f64>],
     m: usize,
-    out: &mut ExtractionOut<'_>,
-) -> Result<Failures, Stop> {
-    let mut continuity = Continuity::new(settings.continuous);
-    let mut failures = Failures::default();
+    results: &mut Results<'_, '_>,
+) -> Result<(), Stop> {
     for (n, frame) in markers.chunks_exact(m).enumerate() {
         match fitter.fit(frame, None) {
-            Ok(fit) => extract_run(
-                settings,
-                &mut continuity,
-                n,
-                slice::from_ref(&fit.rotation),
-                slice::from_ref(&fit.translation),
-                |n, e| out.put(n, e),
-            )
-            .map_err(Stop::Extract)?,
-            Err(FrameFailure::Flagged(status, message)) => {
-                out.put_invalid(n);
-                failures.add(n, status, message);
-            }
+            Ok(fit) => results
+                .out
+                .extract(
+                    n,
+                    slice::from_ref(&fit.rotation),
+                    slice::from_ref(&fit.translation),
+                )
+                .map_err(Stop::Extract)?,
+            Err(FrameFailure::Flagged(status, message)) => results.failed(n, status, message),
             Err(FrameFailure::Fatal(e)) => return Err(Stop::Fit(n, e)),
         }
     }
-    Ok(failures)
+    Ok(())
 }
 
 /// [`fit_and_extract`] for the closed form, [`CHUNK`] frames at a time: the core's
 /// `fit_batch` into stack buffers, then `extract_each` over each run of valid frames.
 fn fit_and_extract_chunks(
     reference: &FitReference<'_, f64>,
-    settings: &ExtractSettings,
     markers: &[Vector3<f64>],
     m: usize,
-    out: &mut ExtractionOut<'_>,
-) -> Result<Failures, Stop> {
-    let mut continuity = Continuity::new(settings.continuous);
-    let mut failures = Failures::default();
+    results: &mut Results<'_, '_>,
+) -> Result<(), Stop> {
     let mut rotations = [Matrix3::zeros(); CHUNK];
     let mut translations = [Vector3::zeros(); CHUNK];
     let mut rms = [0.0; CHUNK];
@@ -117,24 +125,22 @@ fn fit_and_extract_chunks(
                 .iter()
                 .position(|s| !s.is_valid())
                 .map_or(k, |p| start + p);
-            extract_run(
-                settings,
-                &mut continuity,
-                first + start,
-                &rotations[start..end],
-                &translations[start..end],
-                |n, e| out.put(n, e),
-            )
-            .map_err(Stop::Extract)?;
+            results
+                .out
+                .extract(
+                    first + start,
+                    &rotations[start..end],
+                    &translations[start..end],
+                )
+                .map_err(Stop::Extract)?;
             if end < k {
                 let failed = Status::from_frame(status[end]);
-                out.put_invalid(first + end);
-                failures.add(first + end, failed, failed.describe().to_owned());
+                results.failed(first + end, failed, failed.describe().to_owned());
             }
             start = end + 1;
         }
     }
-    Ok(failures)
+    Ok(())
 }
 
 /// Dual Euler angles straight from marker coordinates: ``fit`` then ``extract`` in one pass.
@@ -229,13 +235,13 @@ pub(crate) fn dual_euler_angles_py<'py>(
     let (count, batched, m) = (args.markers.count, args.markers.batched, args.count);
     let markers = args.markers.vectors()?;
     let arrays = ExtractionArrays::new(py, count, batched)?;
-    let (result, overflow) = arrays.fill(settings.unit, |out| {
-        fit_and_extract(&fitter, &settings, markers, m, batched, out)
+    let (result, written) = arrays.fill(&settings, |out| {
+        fit_and_extract(&fitter, markers, m, batched, out)
     })?;
     let failures = result.map_err(|stop| match stop {
         Stop::Fit(n, e) => frame_fit_error(n, &e, batched),
         Stop::Extract(e) => batch_error(&e, "the fitted rotation", batched),
     })?;
     failures.report(py, count, batched)?;
-    arrays.finish(&settings, overflow)
+    arrays.finish(&settings, written)
 }
