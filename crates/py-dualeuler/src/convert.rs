@@ -89,26 +89,39 @@ pub(crate) enum Nan {
     Missing,
 }
 
-/// One array argument: a single frame or `count` frames of `shape`, as owned C-order data.
-#[derive(Clone, PartialEq, Debug)]
-pub(crate) struct Frames {
-    /// The argument's name, for error messages.
+/// The frame axis of one array argument, for error messages and [`broadcast`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) struct FrameAxis {
+    /// The argument's name.
     pub name: &'static str,
-    /// The values, frame after frame, each frame in C (row-major) order.
-    pub data: Vec<f64>,
     /// The number of frames (1 for a single frame).
     pub count: usize,
     /// Whether the caller passed a frame axis (`(N, 3)` rather than `(3,)`).
     pub batched: bool,
+}
+
+/// One array argument: a single frame or `count` frames of `shape`, as owned C-order data.
+#[derive(Clone, PartialEq, Debug)]
+pub(crate) struct Frames {
+    /// The name and frame axis.
+    pub axis: FrameAxis,
+    /// The values, frame after frame, each frame in C (row-major) order.
+    pub data: Vec<f64>,
     /// The shape of one frame.
     pub shape: FrameShape,
+}
+
+impl AsRef<FrameAxis> for Frames {
+    fn as_ref(&self) -> &FrameAxis {
+        &self.axis
+    }
 }
 
 impl Frames {
     /// Frame `index`; a single frame (count 1) broadcasts to every index.
     pub(crate) fn frame(&self, index: usize) -> &[f64] {
         let len = self.shape.len();
-        let start = if self.count == 1 { 0 } else { index * len };
+        let start = if self.axis.count == 1 { 0 } else { index * len };
         &self.data[start..start + len]
     }
 
@@ -213,14 +226,16 @@ pub(crate) fn real_array<'py>(
 /// during the call races with it.
 #[derive(Debug)]
 pub(crate) struct Borrowed<'py> {
-    /// The argument's name, for error messages.
-    pub name: &'static str,
+    /// The name and frame axis.
+    pub axis: FrameAxis,
     /// The float64, C-contiguous array (the caller's own when it already was one).
     pub array: PyReadonlyArrayDyn<'py, f64>,
-    /// The number of frames (1 for a single frame).
-    pub count: usize,
-    /// Whether the caller passed a frame axis.
-    pub batched: bool,
+}
+
+impl AsRef<FrameAxis> for Borrowed<'_> {
+    fn as_ref(&self) -> &FrameAxis {
+        &self.axis
+    }
 }
 
 impl Borrowed<'_> {
@@ -252,40 +267,6 @@ pub(crate) fn internal(what: &str) -> PyErr {
 /// The internal error of a numpy array that should have been contiguous.
 pub(crate) fn not_contiguous(error: impl std::fmt::Display) -> PyErr {
     internal(&error.to_string())
-}
-
-/// The frame count and axis of an argument, for [`broadcast`].
-pub(crate) trait Framed {
-    /// The argument's name.
-    fn name(&self) -> &'static str;
-    /// The number of frames.
-    fn count(&self) -> usize;
-    /// Whether the caller passed a frame axis.
-    fn batched(&self) -> bool;
-}
-
-impl Framed for Frames {
-    fn name(&self) -> &'static str {
-        self.name
-    }
-    fn count(&self) -> usize {
-        self.count
-    }
-    fn batched(&self) -> bool {
-        self.batched
-    }
-}
-
-impl Framed for Borrowed<'_> {
-    fn name(&self) -> &'static str {
-        self.name
-    }
-    fn count(&self) -> usize {
-        self.count
-    }
-    fn batched(&self) -> bool {
-        self.batched
-    }
 }
 
 /// The argument `name` of array `array` (from [`real_array`]) as [`Borrowed`] frames of
@@ -329,10 +310,12 @@ pub(crate) fn borrow_with<'py>(
         .call1((array, numpy.getattr("float64")?))?;
     let array = float.cast_into::<PyArrayDyn<f64>>()?.readonly();
     Ok(Borrowed {
-        name,
+        axis: FrameAxis {
+            name,
+            count,
+            batched,
+        },
         array,
-        count,
-        batched,
     })
 }
 
@@ -362,7 +345,7 @@ pub(crate) fn frames_with(
 ) -> PyResult<Frames> {
     let borrowed = borrow_with(array, name, shape, layout)?;
     let data = borrowed.values()?.to_vec();
-    let (count, batched) = (borrowed.count, borrowed.batched);
+    let batched = borrowed.axis.batched;
     let bad = |x: &f64| match nan {
         Nan::Rejected => !x.is_finite(),
         Nan::Missing => x.is_infinite(),
@@ -382,10 +365,8 @@ pub(crate) fn frames_with(
         )));
     }
     Ok(Frames {
-        name,
+        axis: borrowed.axis,
         data,
-        count,
-        batched,
         shape,
     })
 }
@@ -458,18 +439,51 @@ fn ensure_finite(data: &[f64], name: &str, frame_len: usize, batched: bool) -> P
 ///
 /// # Errors
 /// `ShapeError` when both have several frames and the counts differ.
-pub(crate) fn broadcast(a: &impl Framed, b: &impl Framed) -> PyResult<(usize, bool)> {
-    let batched = a.batched() || b.batched();
-    match (a.count(), b.count()) {
+pub(crate) fn broadcast(a: &FrameAxis, b: &FrameAxis) -> PyResult<(usize, bool)> {
+    let batched = a.batched || b.batched;
+    match (a.count, b.count) {
         (n, m) if n == m => Ok((n, batched)),
         (1, m) => Ok((m, batched)),
         (n, 1) => Ok((n, batched)),
         (n, m) => Err(ShapeError::new_err(format!(
             "{} and {} must have the same number of frames (or one of them a single frame), got {n} and {m}",
-            a.name(),
-            b.name()
+            a.name, b.name
         ))),
     }
+}
+
+/// A rigid-motion argument pair, `R` `(N, 3, 3)` or `(3, 3)` and `t` `(N, 3)` or `(3,)`,
+/// converted by `convert` ([`frames`] or [`borrow`]).
+#[derive(Debug)]
+pub(crate) struct MotionArgs<F> {
+    /// The rotations.
+    pub rotations: F,
+    /// The translations.
+    pub translations: F,
+    /// The common frame count ([`broadcast`]).
+    pub count: usize,
+    /// Whether the results have a frame axis.
+    pub batched: bool,
+}
+
+/// Converts and broadcasts the arguments `R` and `t` of a rigid motion.
+///
+/// # Errors
+/// Those of `convert`, and of [`broadcast`].
+pub(crate) fn motion_args<'py, F: AsRef<FrameAxis>>(
+    r: &Bound<'py, PyAny>,
+    t: &Bound<'py, PyAny>,
+    convert: impl Fn(&Bound<'py, PyAny>, &'static str, FrameShape) -> PyResult<F>,
+) -> PyResult<MotionArgs<F>> {
+    let rotations = convert(r, "R", FrameShape::Matrix)?;
+    let translations = convert(t, "t", FrameShape::Vector)?;
+    let (count, batched) = broadcast(rotations.as_ref(), translations.as_ref())?;
+    Ok(MotionArgs {
+        rotations,
+        translations,
+        count,
+        batched,
+    })
 }
 
 /// Parses a scipy-style sequence string.

@@ -19,7 +19,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyIterator, PyTuple};
 
 use crate::convert::{
-    AngleUnit, Borrowed, FrameShape, borrow, broadcast, matrix_from_rows, non_negative,
+    AngleUnit, Borrowed, MotionArgs, borrow, matrix_from_rows, motion_args, non_negative,
     not_contiguous, output, output_to_fill, sequence,
 };
 use crate::error::{GimbalLockWarning, NonFiniteError, ShapeError, batch_error, guarded};
@@ -396,24 +396,30 @@ pub(crate) fn extraction_error(
         let t_finite = translations
             .vectors()
             .ok()
-            .and_then(|t| t.get(if translations.count == 1 { 0 } else { index }))
+            .and_then(|t| {
+                t.get(if translations.axis.count == 1 {
+                    0
+                } else {
+                    index
+                })
+            })
             .is_some_and(|t| t.iter().all(|x| x.is_finite()));
         if !t_finite {
-            let at = if translations.batched {
+            let at = if translations.axis.batched {
                 format!(" (frame {index})")
             } else {
                 String::new()
             };
             return NonFiniteError::new_err(format!("t contains NaN or infinity{at}"));
         }
-        let at = if rotations.batched {
+        let at = if rotations.axis.batched {
             format!(" (frame {index})")
         } else {
             String::new()
         };
         return NonFiniteError::new_err(format!("R contains NaN or infinity{at}"));
     }
-    batch_error(err, "R", rotations.batched)
+    batch_error(err, "R", rotations.axis.batched)
 }
 
 /// The dual Euler angles of rigid motions, with conditioning and gimbal-lock flags.
@@ -455,29 +461,22 @@ pub(crate) fn extraction_error(
 /// >>> angles, translations = result
 /// >>> translations.round(9).tolist()
 /// [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]
-#[pyclass(frozen, module = "dualeuler._core")]
+#[pyclass(frozen, get_all, module = "dualeuler._core")]
 #[derive(Debug)]
 pub(crate) struct Extraction {
     /// The sequence the angles belong to.
-    #[pyo3(get)]
     sequence: String,
     /// Rotation angles, shape (N, 3) or (3,).
-    #[pyo3(get)]
     angles: Py<PyArrayDyn<f64>>,
     /// Translations along the screw axes, shape (N, 3) or (3,).
-    #[pyo3(get)]
     translations: Py<PyArrayDyn<f64>>,
     /// Conditioning figures, shape (N,) or ().
-    #[pyo3(get)]
     conditioning: Py<PyArrayDyn<f64>>,
     /// Gimbal-lock flags, shape (N,) or ().
-    #[pyo3(get)]
     locked: Py<PyArrayDyn<bool>>,
     /// Unrepresentable parts of the translation, shape (N, 3) or (3,).
-    #[pyo3(get)]
     unrepresented: Py<PyArrayDyn<f64>>,
     /// Whether each frame has a result, shape (N,) or ().
-    #[pyo3(get)]
     valid: Py<PyArrayDyn<bool>>,
 }
 
@@ -638,9 +637,12 @@ pub(crate) fn extract_py<'py>(
     tolerance: f64,
 ) -> PyResult<Extraction> {
     let settings = ExtractSettings::new(seq, degrees, continuous, lock_threshold, tolerance)?;
-    let rotations = borrow(R, "R", FrameShape::Matrix)?;
-    let translations = borrow(t, "t", FrameShape::Vector)?;
-    let (count, batched) = broadcast(&rotations, &translations)?;
+    let MotionArgs {
+        rotations,
+        translations,
+        count,
+        batched,
+    } = motion_args(R, t, borrow)?;
     let arrays = ExtractionArrays::new(py, count, batched)?;
     let (r, v) = (rotations.values()?, translations.vectors()?);
     let (result, written) = arrays.fill(&settings, |out| extract_frames(r, v, count, out))?;

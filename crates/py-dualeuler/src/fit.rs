@@ -399,18 +399,39 @@ impl<'py> FitArgs<'py> {
         })
     }
 
-    /// The frame fitter.
+    /// What the fitting loops need: the frame fitter and the markers.
     ///
     /// # Errors
     /// As [`Fitter::new`].
-    pub(crate) fn fitter(&self) -> PyResult<Fitter<'_>> {
-        Fitter::new(
-            self.method,
-            &self.reference,
-            self.weights.as_ref().map(|w| w.data.as_slice()),
-            &self.options,
-        )
+    pub(crate) fn job(&self) -> PyResult<FitJob<'_>> {
+        Ok(FitJob {
+            fitter: Fitter::new(
+                self.method,
+                &self.reference,
+                self.weights.as_ref().map(|w| w.data.as_slice()),
+                &self.options,
+            )?,
+            markers: self.markers.vectors()?,
+            m: self.count,
+            count: self.markers.axis.count,
+            batched: self.markers.axis.batched,
+        })
     }
+}
+
+/// The frames to fit, and how (from [`FitArgs::job`]).
+#[derive(Debug)]
+pub(crate) struct FitJob<'a> {
+    /// The frame fitter.
+    pub fitter: Fitter<'a>,
+    /// The marker coordinates, `m` per frame.
+    pub markers: &'a [Vector3<f64>],
+    /// `M`.
+    pub m: usize,
+    /// The number of frames.
+    pub count: usize,
+    /// Whether the caller passed a frame axis.
+    pub batched: bool,
 }
 
 /// The frames that could not be fitted in one call.
@@ -940,11 +961,14 @@ pub(crate) fn fit_py<'py>(
     collinearity_tolerance: f64,
 ) -> PyResult<FitReport> {
     let args = FitArgs::new(reference, markers, weights, collinearity_tolerance, method)?;
-    let fitter = args.fitter()?;
-    let (count, batched, m) = (args.markers.count, args.markers.batched, args.count);
-    let paper = args.method == Method::Paper;
-    let arrays = FitArrays::new(py, count, batched, m, paper)?;
-    let markers = args.markers.vectors()?;
+    let FitJob {
+        fitter,
+        markers,
+        m,
+        count,
+        batched,
+    } = args.job()?;
+    let arrays = FitArrays::new(py, count, batched, m, args.method == Method::Paper)?;
     let failures = arrays
         .fill(|out| fit_frames(&fitter, markers, m, out))?
         .map_err(|(n, e)| frame_fit_error(n, &e, batched))?;

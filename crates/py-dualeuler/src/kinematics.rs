@@ -14,8 +14,8 @@ use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 
 use crate::convert::{
-    AngleUnit, FrameShape, Frames, broadcast, finite_array, frames, non_negative, sequence,
-    to_array, write_rows,
+    AngleUnit, FrameShape, Frames, broadcast, finite_array, frames, motion_args, non_negative,
+    sequence, to_array, write_rows,
 };
 use crate::error::{frame_error, guarded};
 
@@ -158,7 +158,7 @@ pub(crate) fn compose_py<'py>(
     let seq = sequence(seq)?;
     let angles = frames(angles, "angles", FrameShape::Vector)?;
     let translations = frames(translations, "translations", FrameShape::Vector)?;
-    let (count, batched) = broadcast(&angles, &translations)?;
+    let (count, batched) = broadcast(&angles.axis, &translations.axis)?;
     let unit = AngleUnit::from_flag(degrees);
     let motions =
         py.detach(|| guarded(|| compose_frames(seq, &angles, &translations, count, unit)))?;
@@ -167,6 +167,29 @@ pub(crate) fn compose_py<'py>(
 
 // ---------------------------------------------------------------------------------------------
 // dual_matrix, rigid_motion
+
+/// `per_frame(rotations, translations, count, tolerance)` over the rigid motions of the
+/// arguments `R` and `t`, detached, with the common frame count and whether the results have a
+/// frame axis. A frame that is not a rigid motion raises its error naming `R[n]`.
+///
+/// # Errors
+/// Those of the conversions, `ValueError` for a bad `tolerance`, the frame's error.
+fn per_motion<T: Send>(
+    py: Python<'_>,
+    r: &Bound<'_, PyAny>,
+    t: &Bound<'_, PyAny>,
+    tolerance: f64,
+    per_frame: impl FnOnce(&Frames, &Frames, usize, f64) -> Result<T, (usize, CoreRotationError)> + Send,
+) -> PyResult<(T, usize, bool)> {
+    let args = motion_args(r, t, frames)?;
+    let tolerance = non_negative(tolerance, "tolerance")?;
+    let result = py
+        .detach(|| {
+            guarded(|| per_frame(&args.rotations, &args.translations, args.count, tolerance))
+        })?
+        .map_err(|(n, e)| frame_error(&e, "R", n, args.rotations.axis.batched))?;
+    Ok((result, args.count, args.batched))
+}
 
 /// The dual transformation matrices `R + ε [t]× R` of `count` frames (rotations checked and
 /// re-orthonormalised within `tolerance`).
@@ -233,13 +256,7 @@ pub(crate) fn dual_matrix_py<'py>(
     t: &Bound<'py, PyAny>,
     tolerance: f64,
 ) -> PyResult<(Array<'py>, Array<'py>)> {
-    let rotations = frames(R, "R", FrameShape::Matrix)?;
-    let translations = frames(t, "t", FrameShape::Vector)?;
-    let (count, batched) = broadcast(&rotations, &translations)?;
-    let tolerance = non_negative(tolerance, "tolerance")?;
-    let (real, dual) = py
-        .detach(|| guarded(|| dual_matrix_frames(&rotations, &translations, count, tolerance)))?
-        .map_err(|(n, e)| frame_error(&e, "R", n, rotations.batched))?;
+    let ((real, dual), count, batched) = per_motion(py, R, t, tolerance, dual_matrix_frames)?;
     let matrix = &FrameShape::Matrix.dims();
     Ok((
         finite_array(py, "R", real, count, batched, matrix)?,
@@ -302,7 +319,7 @@ pub(crate) fn rigid_motion_py<'py>(
 ) -> PyResult<(Array<'py>, Array<'py>)> {
     let real = frames(R, "R", FrameShape::Matrix)?;
     let dual = frames(S, "S", FrameShape::Matrix)?;
-    let (count, batched) = broadcast(&real, &dual)?;
+    let (count, batched) = broadcast(&real.axis, &dual.axis)?;
     let motions = py.detach(|| guarded(|| rigid_motion_frames(&real, &dual, count)))?;
     motions.into_py(py, count, batched)
 }
@@ -411,14 +428,10 @@ pub(crate) fn screw_axis_py<'py>(
     degrees: bool,
     tolerance: f64,
 ) -> PyResult<(Array<'py>, Array<'py>, Array<'py>, Array<'py>, Array<'py>)> {
-    let rotations = frames(R, "R", FrameShape::Matrix)?;
-    let translations = frames(t, "t", FrameShape::Vector)?;
-    let (count, batched) = broadcast(&rotations, &translations)?;
-    let tolerance = non_negative(tolerance, "tolerance")?;
     let unit = AngleUnit::from_flag(degrees);
-    let s = py
-        .detach(|| guarded(|| screw_frames(&rotations, &translations, count, tolerance, unit)))?
-        .map_err(|(n, e)| frame_error(&e, "R", n, rotations.batched))?;
+    let (s, count, batched) = per_motion(py, R, t, tolerance, |r, t, count, tolerance| {
+        screw_frames(r, t, count, tolerance, unit)
+    })?;
     let vector = &FrameShape::Vector.dims();
     Ok((
         finite_array(py, "direction", s.direction, count, batched, vector)?,

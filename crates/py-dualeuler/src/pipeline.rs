@@ -18,7 +18,7 @@ use crate::error::batch_error;
 use crate::extraction::{
     CHUNK, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut, default_lock_threshold,
 };
-use crate::fit::{Failures, FitArgs, Fitter, FrameFailure, Status, frame_fit_error};
+use crate::fit::{Failures, FitArgs, FitJob, Fitter, FrameFailure, Status, frame_fit_error};
 
 /// Why the loop stopped.
 #[derive(Clone, PartialEq, Debug)]
@@ -46,22 +46,16 @@ impl Results<'_, '_> {
 /// Fits and extracts every frame of `markers` (`m` per frame) into `out`: for the closed form
 /// of a batch [`CHUNK`] frames at a time, otherwise frame by frame (the paper's method, and a
 /// single frame, whose error message is the core's).
-fn fit_and_extract(
-    fitter: &Fitter<'_>,
-    markers: &[Vector3<f64>],
-    m: usize,
-    batched: bool,
-    out: &mut ExtractionOut<'_>,
-) -> Result<Failures, Stop> {
+fn fit_and_extract(job: &FitJob<'_>, out: &mut ExtractionOut<'_>) -> Result<Failures, Stop> {
     let mut results = Results {
         out,
         failures: Failures::default(),
     };
-    match fitter {
-        Fitter::ClosedForm(reference) if batched => {
-            fit_and_extract_chunks(reference, markers, m, &mut results)?;
+    match &job.fitter {
+        Fitter::ClosedForm(reference) if job.batched => {
+            fit_and_extract_chunks(reference, job.markers, job.m, &mut results)?;
         }
-        _ => fit_and_extract_frames(fitter, markers, m, &mut results)?,
+        fitter => fit_and_extract_frames(fitter, job.markers, job.m, &mut results)?,
     }
     Ok(results.failures)
 }
@@ -231,13 +225,10 @@ pub(crate) fn dual_euler_angles_py<'py>(
         ORTHOGONALITY_TOLERANCE,
     )?;
     let args = FitArgs::new(reference, markers, weights, collinearity_tolerance, method)?;
-    let fitter = args.fitter()?;
-    let (count, batched, m) = (args.markers.count, args.markers.batched, args.count);
-    let markers = args.markers.vectors()?;
+    let job = args.job()?;
+    let (count, batched) = (job.count, job.batched);
     let arrays = ExtractionArrays::new(py, count, batched)?;
-    let (result, written) = arrays.fill(&settings, |out| {
-        fit_and_extract(&fitter, markers, m, batched, out)
-    })?;
+    let (result, written) = arrays.fill(&settings, |out| fit_and_extract(&job, out))?;
     let failures = result.map_err(|stop| match stop {
         Stop::Fit(n, e) => frame_fit_error(n, &e, batched),
         Stop::Extract(e) => batch_error(&e, "the fitted rotation", batched),
