@@ -155,11 +155,19 @@ fn sqp(c: &mut Criterion) {
         });
     }
     group.finish();
-    // where the time goes: the report's own profile over the same frames
+    for escape in [Escape::Never, Escape::Always] {
+        profile(&reference, &current, escape);
+    }
+}
+
+/// Where the time goes: the reports' own profile over the bench's frames.
+#[inline(never)] // a symbol of its own for callgrind (`--toggle-collect=fit::profile`)
+fn profile(reference: &[Vector3<f64>], current: &[Vector3<f64>], escape: Escape) {
     let options = SqpOptions {
-        escape: Escape::Never,
+        escape,
         ..SqpOptions::default()
     };
+    let frames = current.len() / MARKERS;
     let (mut setup, mut update, mut solve, mut total, mut its, mut qp_its) = (
         Duration::ZERO,
         Duration::ZERO,
@@ -169,7 +177,7 @@ fn sqp(c: &mut Criterion) {
         0,
     );
     for frame in current.chunks_exact(MARKERS) {
-        let r = fit_paper(&reference, frame, &options).unwrap();
+        let r = fit_paper(reference, frame, &options).unwrap();
         setup += r.timings.qp_setup;
         update += r.timings.qp_update;
         solve += r.timings.qp_solve;
@@ -177,12 +185,12 @@ fn sqp(c: &mut Criterion) {
         its += r.iterations;
         qp_its += r.qp_iterations;
     }
-    let per = |d: Duration| d.as_secs_f64() * 1e6 / N as f64;
+    let per = |d: Duration| d.as_secs_f64() * 1e6 / frames as f64;
     println!(
-        "sqp profile (escape never, {N} frames): {:.2} SQP iterations and {:.1} clarabel iterations per frame; \
+        "sqp profile ({escape:?}, {frames} frames): {:.2} SQP iterations and {:.1} clarabel iterations per frame; \
          per frame {:.1} µs total = clarabel set-up {:.1} + data update {:.1} + solve {:.1} + rest {:.1}",
-        its as f64 / N as f64,
-        qp_its as f64 / N as f64,
+        its as f64 / frames as f64,
+        qp_its as f64 / frames as f64,
         per(total),
         per(setup),
         per(update),

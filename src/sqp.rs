@@ -483,11 +483,22 @@ fn tangent_basis(r: &Matrix3<f64>, s: &Matrix3<f64>) -> SMatrix<f64, NX, 6> {
     z.qr().q()
 }
 
-/// The fixed sparsity of the QP data and the clarabel solver reused across iterations.
-struct Qp {
+/// One clarabel solver with a fixed sparsity pattern, set up on first use and then updated in
+/// place (`update_P/A/q/b` keep the symbolic factorisation and the first equilibration).
+struct Slot {
     solver: Option<DefaultSolver<f64>>,
     /// `(row, col)` of the structural entries of the QP constraint matrix, column-major.
     a_pattern: Vec<(usize, usize)>,
+    /// Rows of the constraint matrix.
+    rows: usize,
+}
+
+/// The two QP forms of a step and their clarabel solvers, reused across iterations: the
+/// equality-constrained step (zero cone only), and the same with the box trust region
+/// (`NonnegativeConeT`), solved only when the first leaves the box.
+struct Qp {
+    equality: Slot,
+    boxed: Slot,
     settings: DefaultSettings<f64>,
     timings: SqpTimings,
     qp_iterations: u32,
@@ -520,15 +531,30 @@ impl Qp {
             ..DefaultSettings::default()
         };
         Self {
-            solver: None,
-            a_pattern,
+            equality: Slot {
+                solver: None,
+                a_pattern: a_pattern.iter().copied().filter(|e| e.0 < NC).collect(),
+                rows: NC,
+            },
+            boxed: Slot {
+                solver: None,
+                a_pattern,
+                rows: NA,
+            },
             settings,
             timings: SqpTimings::default(),
             qp_iterations: 0,
         }
     }
 
-    /// Solves `min ½ yᵀ P y + qᵀ y` s.t. `A_eq y = b_eq`, `|y| ≤ radius`.
+    /// Forgets both solvers, so the next solves set up afresh (new equilibration).
+    fn reset(&mut self) {
+        self.equality.solver = None;
+        self.boxed.solver = None;
+    }
+
+    /// Solves `min ½ yᵀ P y + qᵀ y` s.t. `A_eq y = b_eq`, `|y| ≤ radius`: first without the box
+    /// (the solution is the boxed one when it lies inside), then with it if needed.
     fn solve(
         &mut self,
         p: &Mat18,
@@ -537,6 +563,26 @@ impl Qp {
         b_eq: &SVector<f64, NC>,
         radius: f64,
     ) -> Result<Result<Vec18, QpFailure>, SqpError> {
+        match self.solve_in(false, p, q, a_eq, b_eq, radius)? {
+            Ok(y) if y.amax() > radius => self.solve_in(true, p, q, a_eq, b_eq, radius),
+            solved => Ok(solved),
+        }
+    }
+
+    fn solve_in(
+        &mut self,
+        boxed: bool,
+        p: &Mat18,
+        q: &Vec18,
+        a_eq: &Jac,
+        b_eq: &SVector<f64, NC>,
+        radius: f64,
+    ) -> Result<Result<Vec18, QpFailure>, SqpError> {
+        let slot = if boxed {
+            &mut self.boxed
+        } else {
+            &mut self.equality
+        };
         let p_values: Vec<f64> = (0..NX)
             .flat_map(|j| (0..=j).map(move |i| (i, j)))
             .map(|(i, j)| p[(i, j)])
@@ -550,12 +596,12 @@ impl Qp {
                 -1.0
             }
         };
-        let a_values: Vec<f64> = self.a_pattern.iter().map(|&(r, c)| a_value(r, c)).collect();
-        let mut b = vec![radius; NA];
+        let a_values: Vec<f64> = slot.a_pattern.iter().map(|&(r, c)| a_value(r, c)).collect();
+        let mut b = vec![radius; slot.rows];
         b[..NC].copy_from_slice(b_eq.as_slice());
         let q = q.as_slice().to_vec();
         let start = Instant::now();
-        match &mut self.solver {
+        match &mut slot.solver {
             Some(solver) => {
                 solver.update_P(&p_values).map_err(|_| SqpError::Setup)?;
                 solver.update_A(&a_values).map_err(|_| SqpError::Setup)?;
@@ -572,20 +618,24 @@ impl Qp {
                 }
                 let pm = CscMatrix::new(NX, NX, colptr, rowval, p_values);
                 let mut colptr = vec![0];
-                let mut rowval = Vec::with_capacity(self.a_pattern.len());
+                let mut rowval = Vec::with_capacity(slot.a_pattern.len());
                 for col in 0..NX {
-                    rowval.extend(self.a_pattern.iter().filter(|e| e.1 == col).map(|e| e.0));
+                    rowval.extend(slot.a_pattern.iter().filter(|e| e.1 == col).map(|e| e.0));
                     colptr.push(rowval.len());
                 }
-                let am = CscMatrix::new(NA, NX, colptr, rowval, a_values);
-                let cones = [ZeroConeT(NC), NonnegativeConeT(2 * NX)];
+                let am = CscMatrix::new(slot.rows, NX, colptr, rowval, a_values);
+                let cones = if boxed {
+                    vec![ZeroConeT(NC), NonnegativeConeT(2 * NX)]
+                } else {
+                    vec![ZeroConeT(NC)]
+                };
                 let solver = DefaultSolver::new(&pm, &q, &am, &b, &cones, self.settings.clone())
                     .map_err(|_| SqpError::Setup)?;
-                self.solver = Some(solver);
+                slot.solver = Some(solver);
                 self.timings.qp_setup += start.elapsed();
             }
         }
-        let solver = self.solver.as_mut().ok_or(SqpError::Setup)?;
+        let solver = slot.solver.as_mut().ok_or(SqpError::Setup)?;
         let start = Instant::now();
         solver.solve();
         self.timings.qp_solve += start.elapsed();
@@ -618,6 +668,8 @@ struct Iterate {
     gl: Vec18,
     kkt: f64,
     violation: f64,
+    /// Orthonormal basis of the tangent space at `x`.
+    z: SMatrix<f64, NX, 6>,
 }
 
 impl Iterate {
@@ -644,6 +696,7 @@ impl Iterate {
             gl,
             kkt,
             violation: violation(&c, &x),
+            z,
         }
     }
 }
@@ -679,17 +732,36 @@ fn from_vector(v: &Vec18) -> DualMatrix3<f64> {
     )
 }
 
-/// Runs the trust-region SQP from a feasible point until convergence or a limit; returns the
-/// last iterate and the status.
+/// How [`descend`] computes its steps.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Mode {
+    /// The SQP: each step solves the QP subproblem with clarabel.
+    Sqp,
+    /// The escape search's screening of a candidate start: each step is the tangent Newton
+    /// step (the equality-constrained subproblem's solution in closed form) cut back to the
+    /// trust region. Stops as soon as `J < below`; or at a local minimum (step ≤ 1e-6); or
+    /// where the local model says the minimum ahead is not below: the reduced Hessian is
+    /// positive definite, the last step's decrease matched the model's, and `J` less twice the
+    /// model's remaining decrease is still `≥ below`; or within 1e-2 (entries of R) of the
+    /// rotation `known`, the minimum already found.
+    Screen { below: f64, known: Matrix3<f64> },
+}
+
+/// Runs the trust-region descent from a feasible point until convergence or a limit; returns
+/// the last iterate, the size of its remaining Newton step and the status. `iterations` counts
+/// the steps (QP subproblems in [`Mode::Sqp`]).
 fn descend(
     problem: &Problem,
     qp: &mut Qp,
     start: DualMatrix3<f64>,
     options: &SqpOptions,
+    mode: Mode,
     iterations: &mut usize,
 ) -> Result<(Iterate, f64, SqpStatus), SqpError> {
     let mut it = Iterate::new(problem, start);
     let mut radius = options.initial_trust_radius;
+    // whether the last step's decrease matched the model's
+    let mut modelled = false;
     // variable scaling d = D y: entries of S are lengths
     let mut scale = Vec18::repeat(1.0);
     for k in 0..3 {
@@ -697,13 +769,10 @@ fn descend(
             scale[is(k, l)] = problem.length;
         }
     }
-    let d = SMatrix::<f64, NX, NX>::from_diagonal(&scale);
-    let d_inv = SMatrix::<f64, NX, NX>::from_diagonal(&scale.map(|x| 1.0 / x));
     loop {
-        let (r, s) = split(&it.x);
         let hl = problem.hessian + constraint_curvature(&it.lambda);
         // positive-definite model: |eigenvalues| on the tangent space, ρ on the normal space
-        let z = tangent_basis(&r, &s);
+        let z = &it.z;
         let hr = z.transpose() * hl * z;
         let eig = hr.symmetric_eigen();
         let top = eig.eigenvalues.amax().max(problem.h * 1e-12);
@@ -717,47 +786,36 @@ fn descend(
                 * Matrix6::from_diagonal(&mu.map(|m| 1.0 / m))
                 * eig.eigenvectors.transpose())
             * (z.transpose() * it.gl));
-        let newton_size = (d_inv * newton).amax();
-        if it.violation <= options.constraint_tolerance
-            && it.kkt <= options.kkt_tolerance
-            && newton_size <= options.step_tolerance
-        {
+        let newton_size = newton.component_div(&scale).amax();
+        let done = match mode {
+            Mode::Sqp => {
+                it.violation <= options.constraint_tolerance
+                    && it.kkt <= options.kkt_tolerance
+                    && newton_size <= options.step_tolerance
+            }
+            Mode::Screen { below, known } => {
+                let convex = eig.eigenvalues.min() > 0.0 && newton_size <= radius && modelled;
+                it.j < below
+                    || newton_size <= 1e-6
+                    || (convex && it.j + newton.dot(&it.gl) >= below)
+                    || (it.x.real - known).amax() <= 1e-2
+            }
+        };
+        if done {
             return Ok((it, newton_size, SqpStatus::Converged));
         }
         if *iterations >= options.max_iterations {
             return Ok((it, newton_size, SqpStatus::IterationLimit));
         }
         *iterations += 1;
-        // scaled and normalised QP: d = D y_s u with y_s the size of the Newton step in scaled
-        // units, capped by the radius, and the objective divided by its size, so the
-        // subproblem's solution is O(1) and clarabel's absolute tolerances stay meaningful as
-        // the gradient vanishes
-        let y_scale = newton_size.min(radius).max(1e-300);
-        let py = d * p * d * (y_scale * y_scale);
-        // the Lagrangian's gradient: the same QP solution (Aᵀλ·d is constant where A d = −c)
-        // without the large normal component of ∇J
-        let qy = d * it.gl * y_scale;
-        let size = (0..NX)
-            .map(|j| py[(j, j)])
-            .fold(qy.amax(), f64::max)
-            .max(1e-300);
-        let p_n = (py + py.transpose()) * (0.5 / size);
-        let q_n = qy / size;
-        let a_eq = it.a * d * y_scale;
-        // the box only matters where the radius caps the Newton step (u = O(1) there); a loose
-        // bound elsewhere keeps clarabel's data well scaled
-        let box_n = (radius / y_scale).min(10.0);
-        let mut solved = qp.solve(&p_n, &q_n, &a_eq, &(-it.c), box_n)?;
-        if solved.is_err() {
-            // a fresh set-up (new equilibration) once before giving up
-            qp.solver = None;
-            solved = qp.solve(&p_n, &q_n, &a_eq, &(-it.c), box_n)?;
-        }
-        let y = match solved {
-            Ok(u) => u * y_scale,
-            Err(failure) => return Ok((it, newton_size, SqpStatus::Subproblem(failure))),
+        let y = match mode {
+            Mode::Sqp => match sqp_step(qp, &it, &p, &scale, newton_size.min(radius), radius)? {
+                Ok(y) => y,
+                Err(failure) => return Ok((it, newton_size, SqpStatus::Subproblem(failure))),
+            },
+            Mode::Screen { .. } => newton.component_div(&scale) * (radius / newton_size).min(1.0),
         };
-        let step = d * y;
+        let step = y.component_mul(&scale);
         let predicted = -(it.gl.dot(&step) + 0.5 * step.dot(&(p * step)));
         let trial_x = from_vector(&(as_vector(&it.x) + step)).project();
         let trial = Iterate::new(problem, trial_x);
@@ -782,10 +840,58 @@ fn descend(
         if ratio > 1e-4 {
             it = trial;
         }
+        modelled = (0.75..=1.33).contains(&ratio);
         if radius < 1e-14 {
             return Ok((it, newton_size, SqpStatus::Stalled));
         }
     }
+}
+
+/// One SQP step in scaled units `y = D⁻¹ d`: the QP `min ½ dᵀ P d + (∇L)ᵀ d` s.t.
+/// `A d = −c`, `|y| ≤ radius`, solved by clarabel. `y_scale` is the expected size of `y`
+/// (the Newton step's, capped by the radius).
+fn sqp_step(
+    qp: &mut Qp,
+    it: &Iterate,
+    p: &Mat18,
+    scale: &Vec18,
+    y_scale: f64,
+    radius: f64,
+) -> Result<Result<Vec18, QpFailure>, SqpError> {
+    // scaled and normalised QP: d = D y_s u, and the objective divided by its size, so the
+    // subproblem's solution is O(1) and clarabel's absolute tolerances stay meaningful as
+    // the gradient vanishes
+    let y_scale = y_scale.max(1e-300);
+    let ds = scale * y_scale;
+    let py = Mat18::from_fn(|i, j| p[(i, j)] * ds[i] * ds[j]);
+    // the Lagrangian's gradient: the same QP solution (Aᵀλ·d is constant where A d = −c)
+    // without the large normal component of ∇J
+    let qy = it.gl.component_mul(&ds);
+    let size = (0..NX)
+        .map(|j| py[(j, j)])
+        .fold(qy.amax(), f64::max)
+        .max(1e-300);
+    let p_n = (py + py.transpose()) * (0.5 / size);
+    let q_n = qy / size;
+    // the rows of A d = −c normalised (the same constraints), so clarabel's data are O(1)
+    // whatever y_scale and the equilibration of the first set-up stays apt
+    let mut a_eq = Jac::from_fn(|k, j| it.a[(k, j)] * ds[j]);
+    let mut b_eq = -it.c;
+    for k in 0..NC {
+        let m = a_eq.row(k).amax().max(1e-300);
+        a_eq.row_mut(k).unscale_mut(m);
+        b_eq[k] /= m;
+    }
+    // the box only matters where the radius caps the Newton step (u = O(1) there); a loose
+    // bound elsewhere keeps clarabel's data well scaled
+    let box_n = (radius / y_scale).min(10.0);
+    let mut solved = qp.solve(&p_n, &q_n, &a_eq, &b_eq, box_n)?;
+    if solved.is_err() {
+        // a fresh set-up (new equilibration) once before giving up
+        qp.reset();
+        solved = qp.solve(&p_n, &q_n, &a_eq, &b_eq, box_n)?;
+    }
+    Ok(solved.map(|u| u * y_scale))
 }
 
 /// The paper's estimator started from the closed-form fit ([`dualeuler_core::fit_frame`] with
@@ -877,11 +983,42 @@ fn run(
 ) -> Result<SqpReport, SqpError> {
     let t0 = Instant::now();
     let problem = Problem::new(reference, current);
-    let mut qp = Qp::new(options.qp_max_iterations);
+    // the solvers of this thread's last fit, if their settings match (set-up skipped)
+    let mut qp = QP_CACHE
+        .take()
+        .filter(|qp| qp.settings.max_iter == options.qp_max_iterations)
+        .unwrap_or_else(|| Qp::new(options.qp_max_iterations));
+    qp.timings = SqpTimings::default();
+    qp.qp_iterations = 0;
+    let result = run_with(&problem, &mut qp, start, options, escape, t0);
+    QP_CACHE.set(Some(qp));
+    result
+}
+
+thread_local! {
+    /// The clarabel solvers, kept per thread between fits: the QP's sparsity is the same for
+    /// every frame, so each thread sets up once ([`SqpTimings::qp_setup`]).
+    static QP_CACHE: std::cell::Cell<Option<Qp>> = const { std::cell::Cell::new(None) };
+}
+
+fn run_with(
+    problem: &Problem,
+    qp: &mut Qp,
+    start: &DualMatrix3<f64>,
+    options: &SqpOptions,
+    escape: bool,
+    t0: Instant,
+) -> Result<SqpReport, SqpError> {
     let mut iterations = 0;
     let mut restarts = 0;
-    let (mut best, mut newton_step, mut status) =
-        descend(&problem, &mut qp, start.project(), options, &mut iterations)?;
+    let (mut best, mut newton_step, mut status) = descend(
+        problem,
+        qp,
+        start.project(),
+        options,
+        Mode::Sqp,
+        &mut iterations,
+    )?;
     if escape && status.is_converged() {
         // half-turns about the principal axes of the reference cloud, R' = R F, F = 2aaᵀ − I,
         // and the critical points of J without its S coupling, each descended from
@@ -897,10 +1034,20 @@ fn run(
             if iterations >= options.max_iterations {
                 break;
             }
+            // screened first (no QP); the SQP only from a point below the best minimum
             let t = problem.best_translation(&rf);
             let x = DualMatrix3::from_rotation_translation(&rf, &t);
-            let (it, step, st) = descend(&problem, &mut qp, x, options, &mut iterations)?;
-            if st.is_converged() && it.j < best.j * (1.0 - 1e-12) {
+            let below = best.j * (1.0 - 1e-12);
+            let mut screened = 0;
+            let known = best.x.real;
+            let mode = Mode::Screen { below, known };
+            let (found, _, _) = descend(problem, qp, x, options, mode, &mut screened)?;
+            if found.j >= below {
+                continue;
+            }
+            let (it, step, st) =
+                descend(problem, qp, found.x, options, Mode::Sqp, &mut iterations)?;
+            if st.is_converged() && it.j < below {
                 restarts += 1;
                 (best, newton_step, status) = (it, step, st);
             }
@@ -908,7 +1055,7 @@ fn run(
     }
     // exact projection of the returned point (iterates are already projected)
     let x = best.x.project();
-    let fin = Iterate::new(&problem, x);
+    let fin = Iterate::new(problem, x);
     qp.timings.total = t0.elapsed();
     Ok(SqpReport {
         status,
