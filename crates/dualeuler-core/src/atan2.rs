@@ -35,6 +35,17 @@ const G: [f64; 11] = [
 /// `atan2(y, x)` in (−π, π], with the platform's results for zeros, infinities and NaN.
 #[inline]
 pub(crate) fn atan2<T: RealField + Copy>(y: T, x: T) -> T {
+    match atan2_kernel(y, x) {
+        (r, true) => r,
+        (_, false) => y.atan2(x),
+    }
+}
+
+/// `(atan2(y, x), true)` where the polynomial applies, `(_, false)` for zeros, infinities, NaN
+/// and huge arguments, which [`atan2`] hands to the platform. Selects only, no branch and no
+/// call, so a loop of it over frames vectorises (`lanes.rs`).
+#[inline(always)]
+pub(crate) fn atan2_kernel<T: RealField + Copy>(y: T, x: T) -> (T, bool) {
     let c = |v: f64| nalgebra::convert::<f64, T>(v);
     let (ax, ay) = (x.abs(), y.abs());
     // Selects rather than branches below: on frames in random order the quadrant tests are
@@ -43,9 +54,7 @@ pub(crate) fn atan2<T: RealField + Copy>(y: T, x: T) -> T {
     let num = if swapped { ax } else { ay };
     let den = if swapped { ay } else { ax };
     // also catches NaN, for which every comparison is false
-    if !(den > T::zero() && den < c(HUGE)) {
-        return y.atan2(x);
-    }
+    let regular = den > T::zero() && den < c(HUGE);
     // atan t = π/4 + atan((t − 1)/(t + 1)) folds t = num/den ∈ (tan π/8, 1] into |u| ≤ tan π/8
     let fold = num > den * c(TAN_PI_8);
     let numerator = if fold { num - den } else { num };
@@ -58,5 +67,5 @@ pub(crate) fn atan2<T: RealField + Copy>(y: T, x: T) -> T {
     // atan(ay/ax) = π/2 − atan(ax/ay); then the quadrant of (x, y); the sign is y's
     let r = if swapped { T::frac_pi_2() - r } else { r };
     let r = if x < T::zero() { T::pi() - r } else { r };
-    r.copysign(y)
+    (r.copysign(y), regular)
 }

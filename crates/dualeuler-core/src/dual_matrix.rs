@@ -132,14 +132,8 @@ pub fn validate_rotation<T: RealField + Copy>(
     r: &Matrix3<T>,
     tolerance: T,
 ) -> Result<Matrix3<T>, RotationError> {
-    // ‖RᵀR − I‖²_F from the six distinct column products (RᵀR is symmetric)
-    let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
-    let one = T::one();
-    let two = one + one;
-    let diagonal = [c0.dot(&c0) - one, c1.dot(&c1) - one, c2.dot(&c2) - one];
-    let off = [c0.dot(&c1), c0.dot(&c2), c1.dot(&c2)];
-    let error2 = diagonal.iter().fold(T::zero(), |s, &d| s + d * d)
-        + off.iter().fold(T::zero(), |s, &d| s + d * d) * two;
+    let [a, b, c] = [0, 1, 2].map(|j| [r[(0, j)], r[(1, j)], r[(2, j)]]);
+    let error2 = orthogonality_error2(a, b, c);
     // a NaN or infinite entry makes error2 NaN or infinite, so one test guards both
     let within = error2 <= tolerance * tolerance;
     if !within {
@@ -154,12 +148,30 @@ pub fn validate_rotation<T: RealField + Copy>(
     if r.determinant() < T::zero() {
         return Err(RotationError::Reflection);
     }
-    let rounding = T::default_epsilon() * nalgebra::convert(64.0);
-    Ok(if error2 <= rounding * rounding {
+    Ok(if error2 <= exact_tolerance2() {
         *r
     } else {
         nearest_rotation(r)
     })
+}
+
+/// `‖RᵀR − I‖²_F` of the matrix with columns `a`, `b`, `c`, from the six distinct column
+/// products (`RᵀR` is symmetric).
+#[inline(always)]
+pub(crate) fn orthogonality_error2<T: RealField + Copy>(a: [T; 3], b: [T; 3], c: [T; 3]) -> T {
+    let dot = |u: [T; 3], v: [T; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let one = T::one();
+    let diagonal = [dot(a, a) - one, dot(b, b) - one, dot(c, c) - one];
+    let off = [dot(a, b), dot(a, c), dot(b, c)];
+    diagonal.iter().fold(T::zero(), |s, &d| s + d * d)
+        + off.iter().fold(T::zero(), |s, &d| s + d * d) * (one + one)
+}
+
+/// Below this `‖RᵀR − I‖²_F` a rotation is exact to rounding and used as it is (64 ulp).
+#[inline(always)]
+pub(crate) fn exact_tolerance2<T: RealField + Copy>() -> T {
+    let rounding = T::default_epsilon() * nalgebra::convert(64.0);
+    rounding * rounding
 }
 
 #[inline]

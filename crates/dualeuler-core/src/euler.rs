@@ -7,9 +7,12 @@
 //! (conventions §5).
 
 use core::fmt;
+use core::ops::{Mul, Neg};
 
 use nalgebra::{Matrix3, RealField, Vector3};
 
+use crate::dual_matrix::{exact_tolerance2, orthogonality_error2};
+use crate::lanes::{Batch, Duals, LANES, Lanes, lanes, vectorized};
 use crate::{Axis, Dual, DualMatrix3, DualNum, Frame, RotationError, Sequence, validate_rotation};
 
 /// An angle triple (real or dual) for a [`Sequence`], in the order the screws are applied.
@@ -269,47 +272,38 @@ fn dual_conditioning<T: RealField + Copy>(
     Dual::new(kappa, (a.real * a.dual + b.real * b.dual) / kappa)
 }
 
-/// The middle angle from the conditioning figure: atan2 of both sine and cosine keeps β
-/// accurate near the lock, where asin/acos lose half the digits.
+/// The `atan2` arguments `(y, x)` of the three angles of an intrinsic sequence away from the
+/// lock, given its conditioning figure `κ` (Shuster & Markley, "General formula for extracting
+/// the Euler angles", J. Guid. Control Dyn. 29 (2006), in matrix form); `e` is the parity of
+/// `(i, j)`.
+///
+/// Tait–Bryan: `α = atan2(−e R[j][k], R[k][k])`, `β = atan2(e R[i][k], κ)`,
+/// `γ = atan2(−e R[i][j], R[i][i])`.
+/// Proper Euler (`l` the remaining axis): `α = atan2(R[j][i], −e R[l][i])`,
+/// `β = atan2(κ, R[i][i])`, `γ = atan2(R[i][j], e R[i][l])`.
+/// The middle angle from both its sine and cosine keeps β accurate near the lock, where
+/// asin/acos lose half the digits.
 #[inline(always)]
-fn middle_angle<F: RealField + Copy, S: DualNum<F>>(
+fn angle_arguments<F: RealField + Copy, S: Copy + Neg<Output = S> + Mul<F, Output = S>>(
     m: &impl Entries<S>,
     axes: [usize; 3],
     conditioning: S,
-) -> S {
-    let (i, j, k) = (axes[0], axes[1], axes[2]);
-    if i == k {
-        conditioning.atan2(m.at(i, i))
-    } else {
-        (m.at(i, k) * parity::<F>(i, j)).atan2(conditioning)
-    }
-}
-
-/// The first and third angles of an intrinsic sequence away from the lock (Shuster & Markley,
-/// "General formula for extracting the Euler angles", J. Guid. Control Dyn. 29 (2006), in
-/// matrix form). `e` is the parity of `(i, j)`.
-///
-/// Tait–Bryan: `α = atan2(−e R[j][k], R[k][k])`, `γ = atan2(−e R[i][j], R[i][i])`.
-/// Proper Euler (`l` the remaining axis): `α = atan2(R[j][i], −e R[l][i])`,
-/// `γ = atan2(R[i][j], e R[i][l])`.
-#[inline(always)]
-fn outer_angles<F: RealField + Copy, S: DualNum<F>>(
-    m: &impl Entries<S>,
-    axes: [usize; 3],
-) -> (S, S) {
+) -> [(S, S); 3] {
     let (i, j, k) = (axes[0], axes[1], axes[2]);
     let e = parity::<F>(i, j);
     if i == k {
         let l = 3 - i - j;
-        (
-            m.at(j, i).atan2(-m.at(l, i) * e),
-            m.at(i, j).atan2(m.at(i, l) * e),
-        )
+        [
+            (m.at(j, i), -m.at(l, i) * e),
+            (conditioning, m.at(i, i)),
+            (m.at(i, j), m.at(i, l) * e),
+        ]
     } else {
-        (
-            (-m.at(j, k) * e).atan2(m.at(k, k)),
-            (-m.at(i, j) * e).atan2(m.at(i, i)),
-        )
+        [
+            (-m.at(j, k) * e, m.at(k, k)),
+            (m.at(i, k) * e, conditioning),
+            (-m.at(i, j) * e, m.at(i, i)),
+        ]
     }
 }
 
@@ -337,9 +331,12 @@ fn intrinsic_angles<F: RealField + Copy, S: DualNum<F>>(
     axes: [usize; 3],
     conditioning: S,
 ) -> [S; 3] {
-    let b = middle_angle(m, axes, conditioning);
-    let (a, c) = outer_angles(m, axes);
-    [half_open(a), b, half_open(c)]
+    let [(ya, xa), (yb, xb), (yc, xc)] = angle_arguments::<F, S>(m, axes, conditioning);
+    [
+        half_open(ya.atan2(xa)),
+        yb.atan2(xb),
+        half_open(yc.atan2(xc)),
+    ]
 }
 
 /// The locked case for an intrinsic sequence `Rᵢ(α) Rⱼ(β) Rₖ(γ)` (conventions §6): the middle
@@ -355,7 +352,8 @@ fn intrinsic_locked<T: RealField + Copy>(
 ) -> ([T; 3], [T; 3], Vector3<T>) {
     let axes = indices(sequence);
     let [first, second, third] = sequence.axes();
-    let b = middle_angle(r, axes, conditioning(r, axes));
+    let [_, (y, x), _] = angle_arguments::<T, T>(r, axes, conditioning(r, axes));
+    let b = crate::atan2::atan2(y, x);
     let rb = elementary_rotation(second, b);
     let e = |axis: Axis| Vector3::ith(axis.index(), T::one());
     let (angles, u_a, u_b) = if zero_first {
@@ -687,15 +685,44 @@ pub fn extract_each<T: RealField + Copy>(
     mut sink: impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
     check_lengths(rotations.len(), translations.len(), rotations.len())?;
-    with_constant_sequence!(sequence, |SEQUENCE| batch_loop(
-        SEQUENCE,
+    vectorized(ExtractBatch {
+        sequence,
         rotations,
         translations,
         options,
         tolerance,
         continuous,
-        &mut sink
-    ))
+        sink: &mut sink,
+    })
+}
+
+/// The arguments of [`extract_each`], as a [`Batch`] for [`vectorized`].
+struct ExtractBatch<'a, T: RealField + Copy, K> {
+    sequence: Sequence,
+    rotations: &'a [Matrix3<T>],
+    translations: &'a [Vector3<T>],
+    options: &'a ExtractOptions<T>,
+    tolerance: T,
+    continuous: bool,
+    sink: &'a mut K,
+}
+
+impl<T: RealField + Copy, K: FnMut(usize, DualEulerExtraction<T>)> Batch
+    for ExtractBatch<'_, T, K>
+{
+    type Output = Result<(), BatchError>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        with_constant_sequence!(self.sequence, |SEQUENCE| batch_loop(
+            SEQUENCE,
+            self.rotations,
+            self.translations,
+            self.options,
+            self.tolerance,
+            self.continuous,
+            self.sink
+        ))
+    }
 }
 
 /// One length for rotations, translations and outputs.
@@ -711,7 +738,9 @@ fn check_lengths(rotations: usize, translations: usize, output: usize) -> Result
     }
 }
 
-/// The loop of [`extract_batch`], inlined into each constant-sequence arm.
+/// The loop of [`extract_batch`], inlined into each constant-sequence arm: groups of
+/// [`LANES`] frames through [`extract_lanes`], the lanes it does not cover and the last
+/// frames through [`extract_frame`], in frame order.
 #[inline(always)]
 fn batch_loop<T: RealField + Copy>(
     sequence: Sequence,
@@ -723,22 +752,173 @@ fn batch_loop<T: RealField + Copy>(
     sink: &mut impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
     let mut previous: Option<[T; 3]> = None;
-    for (index, (r, t)) in rotations.iter().zip(translations).enumerate() {
-        let frame = |error| BatchError::Frame { index, error };
-        // one test for three: a NaN or infinity makes the sum non-finite (and so, rarely, does
-        // overflow of finite parts, which the exact test then clears)
-        if !(t.x + t.y + t.z).is_finite() && t.iter().any(|x| !x.is_finite()) {
-            return Err(frame(RotationError::NotFinite));
-        }
-        let r = validate_rotation(r, tolerance).map_err(frame)?;
-        let mut e = extract_rigid(sequence, &r, t, options);
-        if continuous {
-            if let Some(p) = previous {
-                e.angles = nearest_to(&e.angles, &p);
+    let checked = |index: usize| {
+        extract_frame(
+            sequence,
+            &rotations[index],
+            &translations[index],
+            options,
+            tolerance,
+        )
+        .map_err(|error| BatchError::Frame { index, error })
+    };
+    {
+        let groups = rotations
+            .chunks_exact(LANES)
+            .zip(translations.chunks_exact(LANES));
+        for (g, (r, t)) in groups.enumerate() {
+            let ([a, b, c], kappa, covered) = extract_lanes(sequence, r, t, options);
+            for l in 0..LANES {
+                let index = g * LANES + l;
+                let e = if covered[l] {
+                    DualEulerExtraction {
+                        angles: EulerAngles {
+                            sequence,
+                            angles: in_sequence_order(
+                                sequence,
+                                [
+                                    Dual::new(a.re[l], a.du[l]),
+                                    Dual::new(b.re[l], b.du[l]),
+                                    Dual::new(c.re[l], c.du[l]),
+                                ],
+                            ),
+                        },
+                        conditioning: kappa[l],
+                        locked: false,
+                        unrepresented: Vector3::zeros(),
+                    }
+                } else {
+                    checked(index)?
+                };
+                sink(index, follow(continuous, &mut previous, e));
             }
-            previous = Some(e.angles.angles());
         }
-        sink(index, e);
+        for index in rotations.len() / LANES * LANES..rotations.len() {
+            sink(index, follow(continuous, &mut previous, checked(index)?));
+        }
+        Ok(())
     }
-    Ok(())
+}
+
+/// With `continuous`, `e` with the solution nearest to the previous frame's ([`nearest_to`]),
+/// which it then becomes.
+#[inline(always)]
+fn follow<T: RealField + Copy>(
+    continuous: bool,
+    previous: &mut Option<[T; 3]>,
+    mut e: DualEulerExtraction<T>,
+) -> DualEulerExtraction<T> {
+    if continuous {
+        if let Some(p) = previous {
+            e.angles = nearest_to(&e.angles, p);
+        }
+        *previous = Some(e.angles.angles());
+    }
+    e
+}
+
+/// One frame of a batch: checked (finite, a rotation within `tolerance`), re-orthonormalised
+/// when not exact to rounding, extracted.
+#[inline(always)]
+fn extract_frame<T: RealField + Copy>(
+    sequence: Sequence,
+    rotation: &Matrix3<T>,
+    t: &Vector3<T>,
+    options: &ExtractOptions<T>,
+    tolerance: T,
+) -> Result<DualEulerExtraction<T>, RotationError> {
+    // one test for three: a NaN or infinity makes the sum non-finite (and so, rarely, does
+    // overflow of finite parts, which the exact test then clears)
+    if !(t.x + t.y + t.z).is_finite() && t.iter().any(|x| !x.is_finite()) {
+        return Err(RotationError::NotFinite);
+    }
+    let r = validate_rotation(rotation, tolerance)?;
+    Ok(extract_rigid(sequence, &r, t, options))
+}
+
+/// The dual entries `R + ε [t]× R` of [`LANES`] rigid motions, from their rotations (columns
+/// major, `r[3 col + row]`) and translations, made on demand as [`RigidMotion`]'s.
+struct RigidMotions<'a, T> {
+    r: &'a [Lanes<T>; 9],
+    t: &'a [Lanes<T>; 3],
+}
+
+impl<T: RealField + Copy> Entries<Duals<T>> for RigidMotions<'_, T> {
+    #[inline(always)]
+    fn at(&self, row: usize, col: usize) -> Duals<T> {
+        let (r, t) = (self.r, self.t);
+        let (p, q) = ((row + 1) % 3, (row + 2) % 3);
+        Duals {
+            re: r[3 * col + row],
+            du: lanes!(|l| t[p][l] * r[3 * col + q][l] - t[q][l] * r[3 * col + p][l]),
+        }
+    }
+}
+
+/// [`extract_rigid`] of [`LANES`] frames at once, the same formulas lane by lane (and so the
+/// same results), as the dual angles in the intrinsic order, the conditioning figures and the
+/// lanes they cover: rotations exact to rounding and proper, finite translations, not locked,
+/// regular `atan2` arguments. The other lanes are garbage and must be redone frame by frame.
+#[inline(always)]
+fn extract_lanes<T: RealField + Copy>(
+    sequence: Sequence,
+    rotations: &[Matrix3<T>],
+    translations: &[Vector3<T>],
+    options: &ExtractOptions<T>,
+) -> ([Duals<T>; 3], Lanes<T>, Lanes<bool>) {
+    let mut r = [[T::zero(); LANES]; 9];
+    let mut t = [[T::zero(); LANES]; 3];
+    for l in 0..LANES {
+        for e in 0..9 {
+            r[e][l] = rotations[l][e];
+        }
+        for e in 0..3 {
+            t[e][l] = translations[l][e];
+        }
+    }
+    let usable = lanes!(
+        bool | l | {
+            let a = [r[0][l], r[1][l], r[2][l]];
+            let b = [r[3][l], r[4][l], r[5][l]];
+            let c = [r[6][l], r[7][l], r[8][l]];
+            // det R = a · (b × c)
+            let det = a[0] * (b[1] * c[2] - b[2] * c[1])
+                + a[1] * (b[2] * c[0] - b[0] * c[2])
+                + a[2] * (b[0] * c[1] - b[1] * c[0]);
+            orthogonality_error2(a, b, c) <= exact_tolerance2()
+                && det > T::zero()
+                && (t[0][l] + t[1][l] + t[2][l]).is_finite()
+        }
+    );
+    let axes = indices(sequence.to_intrinsic());
+    let motion = RigidMotions { r: &r, t: &t };
+    let (a, b) = conditioning_entries(&motion, axes);
+    let kappa = lanes!(|l| (a.re[l] * a.re[l] + b.re[l] * b.re[l]).sqrt());
+    // the dual conditioning figure as in `dual_conditioning`
+    let conditioning = Duals {
+        re: kappa,
+        du: lanes!(|l| (a.re[l] * a.du[l] + b.re[l] * b.du[l]) / kappa[l]),
+    };
+    let [(ya, xa), (yb, xb), (yc, xc)] =
+        angle_arguments::<T, Duals<T>>(&motion, axes, conditioning);
+    let ((first, ra), (second, rb), (third, rc)) = (ya.atan2(xa), yb.atan2(xb), yc.atan2(xc));
+    let (pi, two_pi) = (T::pi(), T::two_pi());
+    let (mut first, mut third) = (first, third);
+    for l in 0..LANES {
+        // `half_open`
+        first.re[l] = if first.re[l] <= -pi {
+            first.re[l] + two_pi
+        } else {
+            first.re[l]
+        };
+        third.re[l] = if third.re[l] <= -pi {
+            third.re[l] + two_pi
+        } else {
+            third.re[l]
+        };
+    }
+    let covered = lanes!(
+        bool | l | usable[l] && kappa[l] >= options.lock_threshold && ra[l] && rb[l] && rc[l]
+    );
+    ([first, second, third], kappa, covered)
 }

@@ -13,9 +13,14 @@
 
 use core::fmt;
 
-use nalgebra::{Matrix3, Matrix4, RealField, Rotation3, Vector3, Vector4};
+use nalgebra::{Matrix3, RealField, Rotation3, Vector3};
 
 use crate::DualMatrix3;
+use crate::lanes::{Batch, LANES, Lanes, lanes, vectorized};
+use crate::qcp::{
+    NEWTON_ITERATIONS, Polynomial, characteristic, eigen_rotation, key_matrix, newton_step,
+    rotation_from_covariance,
+};
 
 /// The fewest markers that determine a rigid motion.
 pub const MIN_MARKERS: usize = 3;
@@ -737,64 +742,282 @@ impl<'a, T: RealField + Copy> FitReference<'a, T> {
         if let Some(r) = &out.residuals {
             check(FitInput::Residuals, r.len(), frames * m)?;
         }
-        let BatchOutput {
-            rotations,
-            translations,
-            rms,
-            status,
-            mut residuals,
-        } = out;
-        let mut summary = BatchSummary::default();
-        for (n, frame) in current.chunks_exact(m).enumerate() {
-            let res = residuals.as_deref_mut().map(|r| &mut r[n * m..(n + 1) * m]);
-            // one pass for the centroid also detects NaN/∞ (the sum is then not finite)
-            let (cen, _, _) = reference_centroid(frame, self.weights, |_| true);
-            let result = if self.dense && cen.iter().all(|x| x.is_finite()) {
-                self.solve(frame, res, |_| true, self.centroid, cen, self.spread)
-                    .map(|mut report| {
-                        report.collinearity = self.collinearity;
-                        report
-                    })
-            } else {
-                if let Some(i) = frame.iter().position(has_infinity) {
-                    return Err(FitError::NotFinite {
-                        input: FitInput::Current,
-                        index: n * m + i,
-                    });
-                }
-                self.fit_unchecked(frame, res)
-            };
-            match result {
-                Ok(report) => {
-                    rotations[n] = *report.rotation.matrix();
-                    translations[n] = report.translation;
-                    rms[n] = report.rms;
-                    status[n] = FrameStatus::Valid;
-                    summary.valid += 1;
-                }
-                Err(e) => {
-                    rotations[n] = Matrix3::repeat(nan::<T>());
-                    translations[n] = Vector3::repeat(nan::<T>());
-                    rms[n] = nan::<T>();
-                    status[n] = match e {
-                        FitError::TooFewMarkers { .. } => {
-                            summary.too_few_markers += 1;
-                            FrameStatus::TooFewMarkers
-                        }
-                        FitError::Collinear { .. } => {
-                            summary.collinear += 1;
-                            FrameStatus::Collinear
-                        }
-                        _ => {
-                            summary.degenerate += 1;
-                            FrameStatus::Degenerate
-                        }
-                    };
-                    if let Some(r) = residuals.as_deref_mut() {
-                        r[n * m..(n + 1) * m].fill(nan::<T>());
+        vectorized(FitBatch {
+            fitter: self,
+            current,
+            out,
+        })
+    }
+
+    /// Frame `n` of a batch by the frame-by-frame kernels, into the outputs.
+    fn fit_batch_frame(
+        &self,
+        n: usize,
+        frame: &[Vector3<T>],
+        out: &mut BatchOutput<'_, T>,
+        summary: &mut BatchSummary,
+    ) -> Result<(), FitError> {
+        let m = self.markers();
+        let res = out
+            .residuals
+            .as_deref_mut()
+            .map(|r| &mut r[n * m..(n + 1) * m]);
+        // one pass for the centroid also detects NaN/∞ (the sum is then not finite)
+        let (cen, _, _) = reference_centroid(frame, self.weights, |_| true);
+        let result = if self.dense && cen.iter().all(|x| x.is_finite()) {
+            self.solve(frame, res, |_| true, self.centroid, cen, self.spread)
+        } else {
+            if let Some(i) = frame.iter().position(has_infinity) {
+                return Err(FitError::NotFinite {
+                    input: FitInput::Current,
+                    index: n * m + i,
+                });
+            }
+            self.fit_unchecked(frame, res)
+        };
+        match result {
+            Ok(report) => {
+                out.rotations[n] = *report.rotation.matrix();
+                out.translations[n] = report.translation;
+                out.rms[n] = report.rms;
+                out.status[n] = FrameStatus::Valid;
+                summary.valid += 1;
+            }
+            Err(e) => {
+                out.rotations[n] = Matrix3::repeat(nan::<T>());
+                out.translations[n] = Vector3::repeat(nan::<T>());
+                out.rms[n] = nan::<T>();
+                out.status[n] = match e {
+                    FitError::TooFewMarkers { .. } => {
+                        summary.too_few_markers += 1;
+                        FrameStatus::TooFewMarkers
                     }
+                    FitError::Collinear { .. } => {
+                        summary.collinear += 1;
+                        FrameStatus::Collinear
+                    }
+                    _ => {
+                        summary.degenerate += 1;
+                        FrameStatus::Degenerate
+                    }
+                };
+                if let Some(r) = out.residuals.as_deref_mut() {
+                    r[n * m..(n + 1) * m].fill(nan::<T>());
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// The fit of [`LANES`] complete frames (`frames`: `LANES · M` markers, frame-major) at once:
+    /// [`FitReference::solve`] for all markers, the same operations lane by lane, with QCP's
+    /// phases across the lanes. Residuals, if asked for, go straight into `residuals`
+    /// (`LANES · M`). Covered are the lanes with finite markers whose key matrix has a
+    /// well-separated largest eigenvalue; the others must be redone frame by frame.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // lane loops index several arrays by one lane
+    fn fit_lanes(&self, frames: &[Vector3<T>], mut residuals: Option<&mut [T]>) -> FitLanes<T> {
+        let m = self.markers();
+        let w = |i: usize| weight(self.weights, i);
+        // marker `i` of the group's frames, gathered into lanes: the arithmetic on them then
+        // runs on contiguous lanes
+        let gather = |i: usize| {
+            let mut p = [[T::zero(); LANES]; 3];
+            for l in 0..LANES {
+                let r = &frames[l * m + i];
+                (p[0][l], p[1][l], p[2][l]) = (r.x, r.y, r.z);
+            }
+            p
+        };
+        // current centroids as `reference_centroid`
+        let mut c = [[T::zero(); LANES]; 3];
+        let mut wsum = T::zero();
+        for i in 0..m {
+            let (p, wi) = (gather(i), w(i));
+            for e in 0..3 {
+                for l in 0..LANES {
+                    c[e][l] += p[e][l] * wi;
+                }
+            }
+            wsum += wi;
+        }
+        for e in 0..3 {
+            for l in 0..LANES {
+                c[e][l] /= wsum;
+            }
+        }
+        let finite =
+            lanes!(bool | l | c[0][l].is_finite() & c[1][l].is_finite() & c[2][l].is_finite());
+        // cross-covariance S = Σ wᵢ xᵢ yᵢᵀ and Σ wᵢ ‖yᵢ‖², as in `solve_weighted`
+        let c0 = self.centroid;
+        let mut s = [[[T::zero(); LANES]; 3]; 3];
+        let mut spread_current = [T::zero(); LANES];
+        for (i, r0) in self.reference.iter().enumerate() {
+            let (p, wi) = (gather(i), w(i));
+            let x = [r0.x - c0.x, r0.y - c0.y, r0.z - c0.z];
+            for l in 0..LANES {
+                let d = [p[0][l] - c[0][l], p[1][l] - c[1][l], p[2][l] - c[2][l]];
+                let y = [d[0] * wi, d[1] * wi, d[2] * wi];
+                for a in 0..3 {
+                    for b in 0..3 {
+                        s[a][b][l] += x[a] * y[b];
+                    }
+                }
+                spread_current[l] += y[0] * d[0] + y[1] * d[1] + y[2] * d[2];
+            }
+        }
+        let covariance = |l: usize| {
+            Matrix3::new(
+                s[0][0][l], s[0][1][l], s[0][2][l], s[1][0][l], s[1][1][l], s[1][2][l], s[2][0][l],
+                s[2][1][l], s[2][2][l],
+            )
+        };
+        // QCP's phases across the lanes (`rotation_from_covariance`)
+        let half = lit::<T>(0.5);
+        let (mut c2, mut c1, mut cc0) =
+            ([T::zero(); LANES], [T::zero(); LANES], [T::zero(); LANES]);
+        let mut lambda = [T::zero(); LANES];
+        for l in 0..LANES {
+            let sl = covariance(l);
+            let bound = (self.spread + spread_current[l]) * half;
+            let (p, start) = characteristic(&sl, &key_matrix(&sl), bound);
+            (c2[l], c1[l], cc0[l], lambda[l]) = (p.c2, p.c1, p.c0, start);
+        }
+        let started = lanes!(bool | l | lambda[l] > T::zero());
+        let mut active = started;
+        for _ in 0..NEWTON_ITERATIONS {
+            for l in 0..LANES {
+                let p = Polynomial {
+                    c2: c2[l],
+                    c1: c1[l],
+                    c0: cc0[l],
+                };
+                let (next, more) = newton_step(&p, lambda[l]);
+                lambda[l] = if active[l] { next } else { lambda[l] };
+                active[l] &= more;
+            }
+            if !active.contains(&true) {
+                break;
+            }
+        }
+        let mut rotation = [[T::zero(); LANES]; 9];
+        let mut covered = [false; LANES];
+        for l in 0..LANES {
+            let (r, separated) = eigen_rotation(&key_matrix(&covariance(l)), lambda[l]);
+            for e in 0..9 {
+                rotation[e][l] = r[e];
+            }
+            covered[l] = finite[l] & started[l] & separated;
+        }
+        let rot = |l: usize, a: usize, b: usize| rotation[3 * b + a][l];
+        // t = c − R c0
+        let mut translation = c;
+        for a in 0..3 {
+            for l in 0..LANES {
+                let rc0 = rot(l, a, 0) * c0.x + rot(l, a, 1) * c0.y + rot(l, a, 2) * c0.z;
+                translation[a][l] = c[a][l] - rc0;
+            }
+        }
+        // residuals eᵢ = (rᵢ − c) − R (r0ᵢ − c0)
+        let mut sq = [T::zero(); LANES];
+        for (i, r0) in self.reference.iter().enumerate() {
+            let (p, wi) = (gather(i), w(i));
+            let x = [r0.x - c0.x, r0.y - c0.y, r0.z - c0.z];
+            let mut distance = [T::zero(); LANES];
+            for l in 0..LANES {
+                let mut e2 = T::zero();
+                for a in 0..3 {
+                    let rx = rot(l, a, 0) * x[0] + rot(l, a, 1) * x[1] + rot(l, a, 2) * x[2];
+                    let e = (p[a][l] - c[a][l]) - rx;
+                    e2 += e * e;
+                }
+                sq[l] += e2 * wi;
+                distance[l] = e2.sqrt();
+            }
+            if let Some(out) = residuals.as_deref_mut() {
+                for l in 0..LANES {
+                    out[l * m + i] = distance[l];
+                }
+            }
+        }
+        FitLanes {
+            rotation,
+            translation,
+            rms: lanes!(|l| (sq[l] / wsum).sqrt()),
+            covered,
+        }
+    }
+}
+
+/// The rigid motions of [`LANES`] frames fitted at once, with the lanes fitted (see
+/// [`FitReference::fit_lanes`]).
+struct FitLanes<T> {
+    /// Column-major, as `Matrix3`'s storage.
+    rotation: [Lanes<T>; 9],
+    translation: [Lanes<T>; 3],
+    rms: Lanes<T>,
+    covered: Lanes<bool>,
+}
+
+/// The arguments of [`FitReference::fit_batch`], as a [`Batch`] for [`vectorized`].
+struct FitBatch<'a, 'r, T: RealField + Copy> {
+    fitter: &'a FitReference<'r, T>,
+    current: &'a [Vector3<T>],
+    out: BatchOutput<'a, T>,
+}
+
+impl<T: RealField + Copy> Batch for FitBatch<'_, '_, T> {
+    type Output = Result<BatchSummary, FitError>;
+
+    /// Groups of [`LANES`] frames through [`FitReference::fit_lanes`] (for a reference with all
+    /// markers usable), the lanes it does not cover and the last frames one by one.
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        let Self {
+            fitter,
+            current,
+            mut out,
+        } = self;
+        let m = fitter.markers();
+        let frames = out.rotations.len();
+        let mut summary = BatchSummary::default();
+        let grouped = if fitter.dense { frames / LANES } else { 0 };
+        for g in 0..grouped {
+            let first = g * LANES;
+            let group = &current[first * m..(first + LANES) * m];
+            let residuals = out
+                .residuals
+                .as_deref_mut()
+                .map(|r| &mut r[first * m..(first + LANES) * m]);
+            let fit = fitter.fit_lanes(group, residuals);
+            for l in 0..LANES {
+                let n = first + l;
+                if fit.covered[l] {
+                    let r = &fit.rotation;
+                    out.rotations[n] = Matrix3::new(
+                        r[0][l], r[3][l], r[6][l], r[1][l], r[4][l], r[7][l], r[2][l], r[5][l],
+                        r[8][l],
+                    );
+                    out.translations[n] = Vector3::new(
+                        fit.translation[0][l],
+                        fit.translation[1][l],
+                        fit.translation[2][l],
+                    );
+                    out.rms[n] = fit.rms[l];
+                    out.status[n] = FrameStatus::Valid;
+                    summary.valid += 1;
+                } else {
+                    fitter.fit_batch_frame(
+                        n,
+                        &group[l * m..(l + 1) * m],
+                        &mut out,
+                        &mut summary,
+                    )?;
+                }
+            }
+        }
+        for n in grouped * LANES..frames {
+            fitter.fit_batch_frame(n, &current[n * m..(n + 1) * m], &mut out, &mut summary)?;
         }
         Ok(summary)
     }
@@ -864,222 +1087,6 @@ pub fn fit_batch<T: RealField + Copy>(
     FitReference::new(reference, weights, options)?.fit_batch(current, out)
 }
 
-/// Horn's key matrix (Horn 1987, Eq. 4.8 ff.) of the cross-covariance `S = Σ wᵢ xᵢ yᵢᵀ`
-/// (`S_ab = Σ wᵢ x_a y_b`): its largest eigenvalue is `max_R tr(R S)` and its eigenvector the
-/// unit quaternion `(w, x, y, z)` of that `R`.
-fn key_matrix<T: RealField + Copy>(s: &Matrix3<T>) -> Matrix4<T> {
-    let (sxx, sxy, sxz) = (s[(0, 0)], s[(0, 1)], s[(0, 2)]);
-    let (syx, syy, syz) = (s[(1, 0)], s[(1, 1)], s[(1, 2)]);
-    let (szx, szy, szz) = (s[(2, 0)], s[(2, 1)], s[(2, 2)]);
-    let (a, b, cc, d) = (syz - szy, szx - sxz, sxy - syx, sxx + syy + szz);
-    Matrix4::new(
-        d,
-        a,
-        b,
-        cc,
-        a,
-        sxx - syy - szz,
-        sxy + syx,
-        szx + sxz,
-        b,
-        sxy + syx,
-        -sxx + syy - szz,
-        syz + szy,
-        cc,
-        szx + sxz,
-        syz + szy,
-        -sxx - syy + szz,
-    )
-}
-
-/// The 2×2 minors of rows 0–1 (`s`) and rows 2–3 (`c`) of a 4×4 matrix, the Laplace expansion
-/// shared by the determinant and the adjugate.
-#[inline(always)]
-fn minors4<T: RealField + Copy>(a: &Matrix4<T>) -> ([T; 6], [T; 6]) {
-    let m = |i, j| a[(i, j)];
-    let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
-    let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
-    let s2 = m(0, 0) * m(1, 3) - m(1, 0) * m(0, 3);
-    let s3 = m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2);
-    let s4 = m(0, 1) * m(1, 3) - m(1, 1) * m(0, 3);
-    let s5 = m(0, 2) * m(1, 3) - m(1, 2) * m(0, 3);
-    let c5 = m(2, 2) * m(3, 3) - m(3, 2) * m(2, 3);
-    let c4 = m(2, 1) * m(3, 3) - m(3, 1) * m(2, 3);
-    let c3 = m(2, 1) * m(3, 2) - m(3, 1) * m(2, 2);
-    let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
-    let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
-    let c0 = m(2, 0) * m(3, 1) - m(3, 0) * m(2, 1);
-    ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5])
-}
-
-/// Determinant of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3.
-#[inline]
-fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
-    let ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5]) = minors4(a);
-    s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
-}
-
-/// Adjugate of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3
-/// (`A · adj(A) = det(A) I`); the fit forms only one column ([`largest_adjugate_column`]).
-#[cfg(test)]
-fn adjugate4<T: RealField + Copy>(a: &Matrix4<T>) -> Matrix4<T> {
-    let m = |i, j| a[(i, j)];
-    let ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5]) = minors4(a);
-    Matrix4::new(
-        m(1, 1) * c5 - m(1, 2) * c4 + m(1, 3) * c3,
-        -m(0, 1) * c5 + m(0, 2) * c4 - m(0, 3) * c3,
-        m(3, 1) * s5 - m(3, 2) * s4 + m(3, 3) * s3,
-        -m(2, 1) * s5 + m(2, 2) * s4 - m(2, 3) * s3,
-        -m(1, 0) * c5 + m(1, 2) * c2 - m(1, 3) * c1,
-        m(0, 0) * c5 - m(0, 2) * c2 + m(0, 3) * c1,
-        -m(3, 0) * s5 + m(3, 2) * s2 - m(3, 3) * s1,
-        m(2, 0) * s5 - m(2, 2) * s2 + m(2, 3) * s1,
-        m(1, 0) * c4 - m(1, 1) * c2 + m(1, 3) * c0,
-        -m(0, 0) * c4 + m(0, 1) * c2 - m(0, 3) * c0,
-        m(3, 0) * s4 - m(3, 1) * s2 + m(3, 3) * s0,
-        -m(2, 0) * s4 + m(2, 1) * s2 - m(2, 3) * s0,
-        -m(1, 0) * c3 + m(1, 1) * c1 - m(1, 2) * c0,
-        m(0, 0) * c3 - m(0, 1) * c1 + m(0, 2) * c0,
-        -m(3, 0) * s3 + m(3, 1) * s1 - m(3, 2) * s0,
-        m(2, 0) * s3 - m(2, 1) * s1 + m(2, 2) * s0,
-    )
-}
-
-/// The rotation maximising `tr(R S)` by QCP, or `None` when the largest eigenvalue of the key
-/// matrix is too close to the next one for the adjugate eigenvector to be accurate (the caller
-/// then uses [`kabsch`]). `bound` is an upper bound of the largest eigenvalue
-/// (`(Σ w‖x‖² + Σ w‖y‖²)/2`, Cauchy–Schwarz; exact on noise-free data).
-fn rotation_from_covariance<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> Option<Matrix3<T>> {
-    let n = key_matrix(s);
-    // characteristic polynomial of N (trace 0; Theobald 2005, Eq. 5–8):
-    // P(λ) = λ⁴ + c₂ λ² + c₁ λ + c₀, c₂ = −2 ‖S‖²_F, c₁ = −8 det S, c₀ = det N
-    let fro2 = s.norm_squared();
-    let c2 = -lit::<T>(2.0) * fro2;
-    let c1 = -lit::<T>(8.0) * s.determinant();
-    let c0 = determinant4(&n);
-    // λ_max = σ₁ + σ₂ ± σ₃ ≤ √3 ‖S‖_F as well
-    let mut lambda = bound.min((lit::<T>(3.0) * fro2).sqrt());
-    if lambda <= T::zero() {
-        return None;
-    }
-    // Newton from above converges monotonically: P is convex and increasing right of its
-    // largest root
-    let tol = T::default_epsilon() * lit(4.0);
-    for _ in 0..50 {
-        let l2 = lambda * lambda;
-        let p = (l2 + c2) * l2 + c1 * lambda + c0;
-        let dp = (lit::<T>(4.0) * l2 + lit::<T>(2.0) * c2) * lambda + c1;
-        if dp <= T::zero() {
-            break;
-        }
-        let step = p / dp;
-        lambda -= step;
-        if step.abs() <= tol * lambda.abs() {
-            break;
-        }
-    }
-    // eigenvector: adj(N − λI) = Π_{j≠1}(λⱼ − λ) q qᵀ (symmetric, rank one), whose largest
-    // column is the one with the largest diagonal entry |Π| qₖ²; only that column is formed
-    let mut a = n;
-    for k in 0..4 {
-        a[(k, k)] -= lambda;
-    }
-    let (norm2, q) = largest_adjugate_column(&a);
-    // ‖column‖ ≥ |Π(λⱼ − λ)|/2: accept only well-separated largest eigenvalues
-    let l3 = lambda * lambda * lambda;
-    let threshold = l3 * lit(1e-2);
-    // written so that NaN also falls back
-    let separated = norm2 > threshold * threshold;
-    if !separated {
-        return None;
-    }
-    Some(quaternion_to_matrix(&q, norm2))
-}
-
-/// The column of `adj(A)` of the symmetric 4×4 `A` with the largest diagonal entry (in absolute
-/// value), and its squared norm. Same 2×2 minors of rows 0–1 (`s`) and 2–3 (`c`) as
-/// [`adjugate4`]; by symmetry `c₀ = s₅` and column `k` equals row `k`.
-#[inline]
-fn largest_adjugate_column<T: RealField + Copy>(a: &Matrix4<T>) -> (T, Vector4<T>) {
-    let m = |i, j| a[(i, j)];
-    let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
-    let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
-    let s2 = m(0, 0) * m(1, 3) - m(1, 0) * m(0, 3);
-    let s3 = m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2);
-    let s4 = m(0, 1) * m(1, 3) - m(1, 1) * m(0, 3);
-    let s5 = m(0, 2) * m(1, 3) - m(1, 2) * m(0, 3);
-    let c5 = m(2, 2) * m(3, 3) - m(3, 2) * m(2, 3);
-    let c4 = m(2, 1) * m(3, 3) - m(3, 1) * m(2, 3);
-    let c3 = m(2, 1) * m(3, 2) - m(3, 1) * m(2, 2);
-    let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
-    let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
-    let c0 = s5;
-    // diagonal cofactors adj(A)ₖₖ = Π qₖ²
-    let d = [
-        m(1, 1) * c5 - m(1, 2) * c4 + m(1, 3) * c3,
-        m(0, 0) * c5 - m(0, 2) * c2 + m(0, 3) * c1,
-        m(3, 0) * s4 - m(3, 1) * s2 + m(3, 3) * s0,
-        m(2, 0) * s3 - m(2, 1) * s1 + m(2, 2) * s0,
-    ];
-    let (mut best, mut big) = (0, d[0].abs());
-    for (k, dk) in d.iter().enumerate().skip(1) {
-        if dk.abs() > big {
-            (best, big) = (k, dk.abs());
-        }
-    }
-    // row `best` of the adjugate (rows of adjugate4)
-    let q = match best {
-        0 => Vector4::new(
-            d[0],
-            -m(0, 1) * c5 + m(0, 2) * c4 - m(0, 3) * c3,
-            m(3, 1) * s5 - m(3, 2) * s4 + m(3, 3) * s3,
-            -m(2, 1) * s5 + m(2, 2) * s4 - m(2, 3) * s3,
-        ),
-        1 => Vector4::new(
-            -m(1, 0) * c5 + m(1, 2) * c2 - m(1, 3) * c1,
-            d[1],
-            -m(3, 0) * s5 + m(3, 2) * s2 - m(3, 3) * s1,
-            m(2, 0) * s5 - m(2, 2) * s2 + m(2, 3) * s1,
-        ),
-        2 => Vector4::new(
-            m(1, 0) * c4 - m(1, 1) * c2 + m(1, 3) * c0,
-            -m(0, 0) * c4 + m(0, 1) * c2 - m(0, 3) * c0,
-            d[2],
-            -m(2, 0) * s4 + m(2, 1) * s2 - m(2, 3) * s0,
-        ),
-        _ => Vector4::new(
-            -m(1, 0) * c3 + m(1, 1) * c1 - m(1, 2) * c0,
-            m(0, 0) * c3 - m(0, 1) * c1 + m(0, 2) * c0,
-            -m(3, 0) * s3 + m(3, 1) * s1 - m(3, 2) * s0,
-            d[3],
-        ),
-    };
-    (q.norm_squared(), q)
-}
-
-/// The rotation matrix of the (not necessarily normalised) quaternion `(w, x, y, z)` of squared
-/// norm `norm2`: `R = (w² − ‖v‖²) I + 2 v vᵀ + 2 w [v]×` divided by `norm2`, from the ten
-/// products of the components.
-fn quaternion_to_matrix<T: RealField + Copy>(q: &Vector4<T>, norm2: T) -> Matrix3<T> {
-    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
-    let inv = T::one() / norm2;
-    let two = lit::<T>(2.0) * inv;
-    let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
-    let (xy, xz, yz) = (x * y, x * z, y * z);
-    let (wx, wy, wz) = (w * x, w * y, w * z);
-    Matrix3::new(
-        (ww + xx - yy - zz) * inv,
-        (xy - wz) * two,
-        (xz + wy) * two,
-        (xy + wz) * two,
-        (ww - xx + yy - zz) * inv,
-        (yz - wx) * two,
-        (xz - wy) * two,
-        (yz + wx) * two,
-        (ww - xx - yy + zz) * inv,
-    )
-}
-
 /// The rotation maximising `tr(R S)` by the SVD `S = U Σ Vᵀ` (Kabsch): `R = V diag(1, 1, d) Uᵀ`,
 /// `d = sign det(V Uᵀ)` (reflection guard). `Err(ratio)` when `(σ₂ + d σ₃)/σ₁ < tolerance`, where
 /// the maximiser is not unique.
@@ -1121,46 +1128,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn adjugate_is_determinant_times_inverse() {
-        let a = Matrix4::new(
-            4.0, 1.0, -2.0, 0.5, 1.0, 3.0, 0.2, -1.0, -2.0, 0.2, 5.0, 0.3, 0.5, -1.0, 0.3, 2.0,
-        );
-        let (det, adj) = (determinant4(&a), adjugate4(&a));
-        approx::assert_relative_eq!(det, a.determinant(), epsilon = 1e-12);
-        approx::assert_relative_eq!(a * adj, Matrix4::identity() * det, epsilon = 1e-11);
-    }
-
-    #[test]
-    fn largest_adjugate_column_is_a_column_of_the_adjugate() {
-        let a = Matrix4::<f64>::new(
-            4.0, 1.0, -2.0, 0.5, 1.0, 3.0, 0.2, -1.0, -2.0, 0.2, 5.0, 0.3, 0.5, -1.0, 0.3, 2.0,
-        );
-        let adj = adjugate4(&a);
-        let k = (0..4).max_by(|&i, &j| adj[(i, i)].abs().total_cmp(&adj[(j, j)].abs()));
-        let (norm2, q) = largest_adjugate_column(&a);
-        let col: Vector4<f64> = adj.column(k.unwrap()).into_owned();
-        approx::assert_relative_eq!(q, col, epsilon = 1e-12);
-        approx::assert_relative_eq!(norm2, col.norm_squared(), epsilon = 1e-10);
-    }
-
-    #[test]
-    fn characteristic_polynomial_coefficients() {
-        let s = Matrix3::new(3.0, 0.4, -0.2, 0.1, 2.0, 0.7, -0.5, 0.3, 1.0);
-        let n = key_matrix(&s);
-        // P(λ) = det(N − λI) at a few λ against the closed-form coefficients
-        for &l in &[-2.0, 0.5, 3.0] {
-            let direct = (n - Matrix4::identity() * l).determinant();
-            let c0 = determinant4(&n);
-            let p = l * l * l * l - 2.0 * s.norm_squared() * l * l - 8.0 * s.determinant() * l + c0;
-            approx::assert_relative_eq!(direct, p, epsilon = 1e-10);
-        }
-    }
-
-    #[test]
     fn qcp_equals_kabsch() {
         let s = Matrix3::new(3.0, 0.4, -0.2, 0.1, 2.0, 0.7, -0.5, 0.3, 1.0);
-        let bound = 10.0;
-        let q = rotation_from_covariance(&s, bound).unwrap();
+        let q = rotation_from_covariance(&s, 10.0).unwrap();
         let k = kabsch(&s, 1e-4).unwrap();
         approx::assert_relative_eq!(q, k, epsilon = 1e-13);
     }

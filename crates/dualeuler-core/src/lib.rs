@@ -27,8 +27,13 @@
 //! ## Features
 //! - `std` (default): floating-point functions from the standard library.
 //! - `libm`: floating-point functions from `libm`, for targets without `std`.
+//! - `simd` (default): the batch functions ([`extract_batch`], [`extract_each`],
+//!   [`FitReference::fit_batch`]) run groups of eight frames through vectorised kernels compiled
+//!   for the processor's widest instructions (AVX2 + FMA or AVX-512 on x86-64), detected at run
+//!   time with `pulp`. For hosted targets; without it the same kernels are compiled for the
+//!   target's baseline. Results do not depend on it beyond rounding.
 //!
-//! One of the two must be enabled.
+//! One of `std` and `libm` must be enabled.
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -44,6 +49,8 @@ mod dual_matrix;
 mod dual_vector;
 mod euler;
 mod fit;
+mod lanes;
+mod qcp;
 mod scalar;
 mod screw;
 mod sequence;

@@ -339,6 +339,94 @@ fn continuity_unwraps_across_pi_and_keeps_the_motion() {
     assert!(plain.last().unwrap().angles.angles()[0] < 0.0);
 }
 
+/// `extract_batch` of `rotations` and `translations`, with the default options.
+fn batch(
+    seq: Sequence,
+    rotations: &[Matrix3<f64>],
+    translations: &[Vector3<f64>],
+) -> Vec<dualeuler_core::DualEulerExtraction<f64>> {
+    let options = ExtractOptions::default();
+    let mut out = vec![extract(seq, &DualMatrix3::identity(), &options); rotations.len()];
+    extract_batch(
+        seq,
+        rotations,
+        translations,
+        &options,
+        1e-4,
+        false,
+        &mut out,
+    )
+    .unwrap();
+    out
+}
+
+#[test]
+fn batch_extraction_matches_scipy_angles_and_independent_translations() {
+    // 40 golden rows per convention: five full groups of the vectorised kernel
+    for seq in sequences() {
+        let rows: Vec<_> = euler_golden()
+            .into_iter()
+            .filter(|row| row.0 == seq)
+            .collect();
+        assert_eq!(rows.len(), 40);
+        let rotations: Vec<_> = rows.iter().map(|row| row.3).collect();
+        let translations: Vec<_> = rows.iter().map(|row| row.4).collect();
+        for (e, (_, angles, d, _, _)) in batch(seq, &rotations, &translations).iter().zip(&rows) {
+            for k in 0..3 {
+                assert!(
+                    angle_diff(e.angles.angles()[k], angles[k]).abs() < 1e-10,
+                    "{seq}"
+                );
+                assert_relative_eq!(
+                    e.angles.displacements()[k],
+                    d[k],
+                    epsilon = 1e-9,
+                    max_relative = 1e-10
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn batch_lanes_give_the_frame_by_frame_results_on_every_kind_of_frame() {
+    let pi = std::f64::consts::PI;
+    for seq in sequences() {
+        let lock = lock_angle(seq);
+        // regular frames, the lock and its neighbourhood, outer angles at ±π, zero angles
+        // (exact zero entries), float32-rounded rotations (re-orthonormalised), no translation
+        let angles = [
+            [0.3, -0.4, 1.1],
+            [0.0, 0.0, 0.0],
+            [pi, 0.3, -pi],
+            [0.2, lock, 0.7],
+            [0.2, lock + 1e-9, 0.7],
+            [-2.9, lock - 1e-3, 3.0],
+            [1.0, 0.5, -1.5],
+            [-pi / 2.0, 0.25, pi / 2.0],
+        ];
+        let mut rotations = Vec::new();
+        let mut translations = Vec::new();
+        for n in 0..35 {
+            let a = angles[n % angles.len()];
+            let mut r = compose_matrix::<f64, f64>(seq, [a[0] + 0.01 * n as f64, a[1], a[2]]);
+            if n % 5 == 4 {
+                r = r.map(|x| f64::from(x as f32));
+            }
+            rotations.push(r);
+            let t = if n % 3 == 0 { 0.0 } else { n as f64 - 12.5 };
+            translations.push(Vector3::new(t, 2.0 * t, -t));
+        }
+        let together = batch(seq, &rotations, &translations);
+        for (n, e) in together.iter().enumerate() {
+            // one frame at a time never fills a group: the scalar kernel
+            let alone = batch(seq, &rotations[n..=n], &translations[n..=n]);
+            assert_eq!(*e, alone[0], "{seq} frame {n}");
+        }
+        assert!(together.iter().any(|e| e.locked), "{seq}");
+    }
+}
+
 #[test]
 fn extrinsic_is_the_reversed_intrinsic() {
     let e: Sequence = "xyz".parse().unwrap();

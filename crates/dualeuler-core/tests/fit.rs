@@ -139,6 +139,80 @@ fn batch_equals_single_frame_on_golden_clusters() {
     }
 }
 
+/// `fitter.fit_batch` of `current`, with residuals.
+fn batch(fitter: &FitReference<'_, f64>, current: &[Vector3<f64>]) -> Outputs {
+    let m = fitter.markers();
+    let mut out = Outputs::new(current.len() / m, m);
+    fitter.fit_batch(current, out.view()).unwrap();
+    out
+}
+
+#[test]
+fn batch_lanes_equal_numpy_svd_and_the_single_frame_fit() {
+    for case in golden_cases() {
+        let fitter =
+            FitReference::new(&case.reference, Some(&case.weights), &FitOptions::default())
+                .unwrap();
+        let m = case.reference.len();
+        // 27 frames, three full groups of the vectorised kernel and a rest: the case, the
+        // reference itself, the case with a missing marker, the case shifted, and one frame
+        // whose markers coincide (degenerate)
+        let mut current = Vec::new();
+        for n in 0..27 {
+            let mut frame = case.current.clone();
+            match n % 4 {
+                1 => frame.clone_from(&case.reference),
+                2 => frame[0] = nan3(),
+                3 => frame
+                    .iter_mut()
+                    .for_each(|p| *p += Vector3::new(n as f64, -1.0, 2.0)),
+                _ => {}
+            }
+            if n == 12 {
+                frame
+                    .iter_mut()
+                    .for_each(|p| *p = Vector3::new(1.0, 2.0, 3.0));
+            }
+            current.extend(frame);
+        }
+        let Outputs {
+            rot,
+            tr,
+            rms,
+            status,
+            res,
+        } = batch(&fitter, &current);
+        for n in 0..27 {
+            let frame = &current[n * m..(n + 1) * m];
+            // alone, a frame never fills a group: the single-frame kernel
+            let Outputs {
+                rot: r1,
+                tr: t1,
+                rms: rms1,
+                status: s1,
+                res: res1,
+            } = batch(&fitter, frame);
+            assert_eq!(status[n], s1[0], "kind {} frame {n}", case.kind);
+            if !s1[0].is_valid() {
+                assert!(rot[n][0].is_nan() && rms[n].is_nan());
+                continue;
+            }
+            assert_relative_eq!(rot[n], r1[0], epsilon = 1e-15);
+            assert_relative_eq!(tr[n], t1[0], epsilon = 1e-13 * t1[0].norm().max(1.0));
+            assert_relative_eq!(rms[n], rms1[0], epsilon = 1e-13, max_relative = 1e-12);
+            for (a, b) in res[n * m..(n + 1) * m].iter().zip(&res1) {
+                let same = a == b || (a.is_nan() && b.is_nan()) || (a - b).abs() < 1e-12;
+                assert!(same, "residual {a} vs {b}");
+            }
+            if n % 4 == 0 && n != 12 {
+                assert_relative_eq!(rot[n], case.rotation, epsilon = EPS_GOLDEN);
+                assert_relative_eq!(rms[n], case.rms, epsilon = EPS_GOLDEN);
+            }
+        }
+        assert_eq!(status[12], FrameStatus::Degenerate);
+    }
+}
+
 fn cube() -> Vec<Vector3<f64>> {
     vec![
         Vector3::new(0.0, 0.0, 0.0),
