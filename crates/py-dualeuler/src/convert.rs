@@ -148,11 +148,7 @@ pub(crate) fn write_rows(m: &Matrix3<f64>, out: &mut Vec<f64>) {
 
 /// Writes `m` into `out` (9 values) in numpy C order (row after row).
 pub(crate) fn put_rows(m: &Matrix3<f64>, out: &mut [f64]) {
-    for (row, chunk) in out.chunks_exact_mut(3).enumerate() {
-        for (col, x) in chunk.iter_mut().enumerate() {
-            *x = m[(row, col)];
-        }
-    }
+    out.copy_from_slice(m.transpose().as_slice());
 }
 
 /// The shape as numpy prints it: `(5, 3)`, `(3,)`, `()`.

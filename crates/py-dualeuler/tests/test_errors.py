@@ -209,6 +209,16 @@ def test_overflow_is_an_error_not_a_silent_infinity() -> None:
             assert all(np.isfinite(a).all() for a in out[:4])
 
 
+def test_extraction_overflow_names_its_frame_and_large_finite_results_pass() -> None:
+    big = [1.7e308, 1.7e308, 1.7e308]
+    R, _ = dualeuler.compose("ZYX", [[0.0, 0.0, 0.0], [0.7, 0.7, 0.7]], [0.0, 0.0, 0.0])
+    with pytest.raises(dualeuler.NonFiniteError, match="not finite at frame 1.*overflow"):
+        dualeuler.extract("ZYX", R, [[1.0, 2.0, 3.0], big])
+    # each result finite, only their sum is not: no error (the identity keeps t as it is)
+    result = dualeuler.extract("ZYX", np.eye(3), [[1.0, 2.0, 3.0], big])
+    np.testing.assert_array_equal(result.translations, [[3.0, 2.0, 1.0], big])
+
+
 finite_floats = st.floats(allow_nan=False, allow_infinity=False, width=64)
 
 
