@@ -31,7 +31,7 @@
 //!   [`FitReference::fit_batch`]) run groups of eight frames through vectorised kernels compiled
 //!   for the processor's widest instructions (AVX2 + FMA or AVX-512 on x86-64), detected at run
 //!   time with `pulp`. For hosted targets; without it the same kernels are compiled for the
-//!   target's baseline. Results do not depend on it beyond rounding.
+//!   target's baseline. The results are the same with and without it.
 //!
 //! One of `std` and `libm` must be enabled.
 #![cfg_attr(not(any(feature = "std", test)), no_std)]

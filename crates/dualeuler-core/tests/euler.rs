@@ -56,20 +56,29 @@ fn composition_matches_independent_homogeneous_products() {
 fn extraction_matches_scipy_angles_and_independent_translations() {
     for (seq, angles, d, r, t) in euler_golden() {
         let m = DualMatrix3::try_from_rigid_motion(&r, &t, 1e-9).unwrap();
-        let e = extract(seq, &m, &ExtractOptions::default());
-        assert!(!e.locked);
-        for k in 0..3 {
-            assert!(
-                angle_diff(e.angles.angles()[k], angles[k]).abs() < 1e-10,
-                "{seq} angle {k}"
-            );
-            assert_relative_eq!(
-                e.angles.displacements()[k],
-                d[k],
-                epsilon = 1e-9,
-                max_relative = 1e-10
-            );
-        }
+        assert_matches_golden(&extract(seq, &m, &ExtractOptions::default()), angles, d);
+    }
+}
+
+/// `e` has scipy's angles and the independently composed translations of a golden row.
+fn assert_matches_golden(
+    e: &dualeuler_core::DualEulerExtraction<f64>,
+    angles: [f64; 3],
+    d: [f64; 3],
+) {
+    let seq = e.angles.sequence;
+    assert!(!e.locked);
+    for k in 0..3 {
+        assert!(
+            angle_diff(e.angles.angles()[k], angles[k]).abs() < 1e-10,
+            "{seq} angle {k}"
+        );
+        assert_relative_eq!(
+            e.angles.displacements()[k],
+            d[k],
+            epsilon = 1e-9,
+            max_relative = 1e-10
+        );
     }
 }
 
@@ -372,18 +381,7 @@ fn batch_extraction_matches_scipy_angles_and_independent_translations() {
         let rotations: Vec<_> = rows.iter().map(|row| row.3).collect();
         let translations: Vec<_> = rows.iter().map(|row| row.4).collect();
         for (e, (_, angles, d, _, _)) in batch(seq, &rotations, &translations).iter().zip(&rows) {
-            for k in 0..3 {
-                assert!(
-                    angle_diff(e.angles.angles()[k], angles[k]).abs() < 1e-10,
-                    "{seq}"
-                );
-                assert_relative_eq!(
-                    e.angles.displacements()[k],
-                    d[k],
-                    epsilon = 1e-9,
-                    max_relative = 1e-10
-                );
-            }
+            assert_matches_golden(e, *angles, *d);
         }
     }
 }
