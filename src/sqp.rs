@@ -734,7 +734,7 @@ fn from_vector(v: &Vec18) -> DualMatrix3<f64> {
 
 /// How [`descend`] computes its steps.
 #[derive(Clone, Copy, PartialEq, Debug)]
-enum Mode {
+enum Mode<'a> {
     /// The SQP: each step solves the QP subproblem with clarabel.
     Sqp,
     /// The escape search's screening of a candidate start: each step is the tangent Newton
@@ -742,9 +742,12 @@ enum Mode {
     /// trust region. Stops as soon as `J < below`; or at a local minimum (step ≤ 1e-6); or
     /// where the local model says the minimum ahead is not below: the reduced Hessian is
     /// positive definite, the last step's decrease matched the model's, and `J` less twice the
-    /// model's remaining decrease is still `≥ below`; or within 1e-2 (entries of R) of the
-    /// rotation `known`, the minimum already found.
-    Screen { below: f64, known: Matrix3<f64> },
+    /// model's remaining decrease is still `≥ below`; or within 1e-2 (entries of R) of a
+    /// rotation in `known`, where the search has already been.
+    Screen {
+        below: f64,
+        known: &'a [Matrix3<f64>],
+    },
 }
 
 /// Runs the trust-region descent from a feasible point until convergence or a limit; returns
@@ -755,7 +758,7 @@ fn descend(
     qp: &mut Qp,
     start: DualMatrix3<f64>,
     options: &SqpOptions,
-    mode: Mode,
+    mode: Mode<'_>,
     iterations: &mut usize,
 ) -> Result<(Iterate, f64, SqpStatus), SqpError> {
     let mut it = Iterate::new(problem, start);
@@ -778,7 +781,6 @@ fn descend(
         let top = eig.eigenvalues.amax().max(problem.h * 1e-12);
         let mu = eig.eigenvalues.map(|m| m.abs().max(top * 1e-10));
         let hr_pd = eig.eigenvectors * Matrix6::from_diagonal(&mu) * eig.eigenvectors.transpose();
-        let p = z * hr_pd * z.transpose() + (Mat18::identity() - z * z.transpose()) * top;
         // the tangent Newton step, also the convergence measure: the gradient alone is
         // not enough where the Hessian is anisotropic (clusters far from the origin)
         let newton = -(z
@@ -798,7 +800,7 @@ fn descend(
                 it.j < below
                     || newton_size <= 1e-6
                     || (convex && it.j + newton.dot(&it.gl) >= below)
-                    || (it.x.real - known).amax() <= 1e-2
+                    || known.iter().any(|k| (it.x.real - k).amax() <= 1e-2)
             }
         };
         if done {
@@ -809,14 +811,21 @@ fn descend(
         }
         *iterations += 1;
         let y = match mode {
-            Mode::Sqp => match sqp_step(qp, &it, &p, &scale, newton_size.min(radius), radius)? {
-                Ok(y) => y,
-                Err(failure) => return Ok((it, newton_size, SqpStatus::Subproblem(failure))),
-            },
+            Mode::Sqp => {
+                let p = z * hr_pd * z.transpose() + (Mat18::identity() - z * z.transpose()) * top;
+                match sqp_step(qp, &it, &p, &scale, newton_size.min(radius), radius)? {
+                    Ok(y) => y,
+                    Err(failure) => return Ok((it, newton_size, SqpStatus::Subproblem(failure))),
+                }
+            }
             Mode::Screen { .. } => newton.component_div(&scale) * (radius / newton_size).min(1.0),
         };
         let step = y.component_mul(&scale);
-        let predicted = -(it.gl.dot(&step) + 0.5 * step.dot(&(p * step)));
+        // the model's decrease, dᵀ P d split into its tangent and normal parts
+        let tangent = z.transpose() * step;
+        let normal = step - z * tangent;
+        let predicted = -(it.gl.dot(&step)
+            + 0.5 * (tangent.dot(&(hr_pd * tangent)) + top * normal.norm_squared()));
         let trial_x = from_vector(&(as_vector(&it.x) + step)).project();
         let trial = Iterate::new(problem, trial_x);
         // merit: the Lagrangian with the current multipliers, J + λᵀc — J alone would see the
@@ -1030,6 +1039,8 @@ fn run_with(
             })
             .chain(problem.critical.iter().copied())
             .collect();
+        // rotations where the search has been: minima and screened end points
+        let mut known = vec![r];
         for rf in flips {
             if iterations >= options.max_iterations {
                 break;
@@ -1039,16 +1050,20 @@ fn run_with(
             let x = DualMatrix3::from_rotation_translation(&rf, &t);
             let below = best.j * (1.0 - 1e-12);
             let mut screened = 0;
-            let known = best.x.real;
-            let mode = Mode::Screen { below, known };
+            let mode = Mode::Screen {
+                below,
+                known: &known,
+            };
             let (found, _, _) = descend(problem, qp, x, options, mode, &mut screened)?;
             if found.j >= below {
+                known.push(found.x.real);
                 continue;
             }
             let (it, step, st) =
                 descend(problem, qp, found.x, options, Mode::Sqp, &mut iterations)?;
             if st.is_converged() && it.j < below {
                 restarts += 1;
+                known.push(it.x.real);
                 (best, newton_step, status) = (it, step, st);
             }
         }
