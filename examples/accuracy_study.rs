@@ -18,32 +18,11 @@
 
 use dualeuler::core::{FitOptions, fit_frame};
 use dualeuler::sqp::{SqpOptions, fit_paper};
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
-/// A small deterministic generator (SplitMix64) with Box–Muller normals.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform().max(1e-300), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-    fn vector(&mut self, s: f64) -> Vector3<f64> {
-        Vector3::new(self.normal(), self.normal(), self.normal()) * s
-    }
-    fn rotation(&mut self) -> Rotation3<f64> {
-        let q =
-            nalgebra::Quaternion::new(self.normal(), self.normal(), self.normal(), self.normal());
-        UnitQuaternion::from_quaternion(q).to_rotation_matrix()
-    }
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
+use support::Rng;
 
 /// One trial in millimetres, near the origin: reference, motion, unit-noise draws.
 struct Trial {

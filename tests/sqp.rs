@@ -6,6 +6,9 @@ use dualeuler_core::{DualMatrix3, FitError, FitOptions, fit_frame};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 
+mod support;
+use support::Rng;
+
 /// Recovery of a known motion from noise-free markers, and agreement of the two fitters there.
 const EPS_RECOVER: f64 = 1e-9;
 /// Relative slack on "J no larger than scipy's best" (scipy's J is rounded to its tolerance).
@@ -44,15 +47,14 @@ fn scipy_frames() -> Vec<Frame> {
         .iter()
         .map(|e| {
             let mine: Vec<_> = markers.iter().filter(|m| m[0] == e[0]).collect();
+            let points = |first: usize| -> Vec<_> {
+                mine.iter()
+                    .map(|m| Vector3::from_column_slice(&m[first..first + 3]))
+                    .collect()
+            };
             Frame {
-                reference: mine
-                    .iter()
-                    .map(|m| Vector3::new(m[2], m[3], m[4]))
-                    .collect(),
-                current: mine
-                    .iter()
-                    .map(|m| Vector3::new(m[5], m[6], m[7]))
-                    .collect(),
+                reference: points(2),
+                current: points(5),
                 j_best: e[3],
                 scipy_cold: e[7] == 1.0,
             }
@@ -106,31 +108,6 @@ fn cold_start_converges_on_every_frame_and_beats_scipy() {
     eprintln!("cold start reached the global minimum: ours {ours}/48, scipy SLSQP {scipy}/48");
     assert_eq!(ours, frames.len());
     assert!(scipy < frames.len());
-}
-
-/// Deterministic pseudo-random numbers (splitmix64) for the larger cold-start set.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.next().max(1e-300), self.next());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-    fn vector(&mut self, s: f64) -> Vector3<f64> {
-        Vector3::new(self.normal(), self.normal(), self.normal()) * s
-    }
-    fn rotation(&mut self) -> Rotation3<f64> {
-        let q =
-            nalgebra::Quaternion::new(self.normal(), self.normal(), self.normal(), self.normal());
-        nalgebra::UnitQuaternion::from_quaternion(q).to_rotation_matrix()
-    }
 }
 
 #[test]
