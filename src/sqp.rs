@@ -20,7 +20,10 @@
 //!    remaining tangent Newton step `≤ step_tolerance`;
 //! 3. the QP `min ½ dᵀ P d + (g + Aᵀλ)ᵀ d` s.t. `A d = −c(x)`, `|dⱼ| ≤ Δ Dⱼ` (box trust region,
 //!    `Dⱼ` = 1 for entries of R and a length scale for entries of S), solved by clarabel with the
-//!    equalities as a zero cone and the box as a non-negative cone. `P` is `H` with its
+//!    equalities as a zero cone and the box as a non-negative cone — first without the box
+//!    (zero cone only: clarabel's initial KKT solve is then already the answer, usually after
+//!    0–1 interior-point iterations), and with it only when that solution leaves the box (a
+//!    convex QP's solution that satisfies the box is the boxed solution). `P` is `H` with its
 //!    reduced (tangent-space) eigenvalues replaced by their absolute values (floored), plus a
 //!    positive multiple of the normal-space projector: positive definite, as clarabel needs,
 //!    and equal to `H` on the tangent space wherever `H` is already positive there — so the
@@ -38,7 +41,25 @@
 //! ([`SqpOptions::escape`]). This is a heuristic, not a certificate: it reached the global
 //! minimum from the identity on every frame of the test sets. It matters from the closed-form
 //! start too: with the cluster 1 m from the origin the global minimum of `J` can lie far from
-//! the closed form (and from the true motion) — the moment terms make `J` origin-dependent.
+//! the closed form (and from the true motion) — the moment terms make `J` origin-dependent
+//! (one of the 150 random frames of `tests/sqp.rs`, 4 markers with 0.5 mm noise, has its
+//! global minimum 42° from the minimum reached from the closed form).
+//!
+//! The escape search screens each candidate before it spends a QP on it: a descent of the same
+//! trust-region form whose steps are the tangent Newton step (the equality-constrained QP's
+//! solution, computed directly) cut back to the trust region, stopped as soon as `J` falls
+//! below the best minimum, at a local minimum, where the local model shows the minimum ahead
+//! is not lower, or near a point the search has already visited. Only a candidate that gets
+//! below the best is then descended by the SQP (clarabel), which gives the returned point. On
+//! the bench's frames (4 markers, 0.5 mm noise) about four screening steps per candidate
+//! replace the six to seven SQP iterations each candidate took.
+//!
+//! # Cost
+//! The clarabel solvers (one for each QP form; the sparsity is the same for every frame) are
+//! set up on a thread's first fit and kept per thread, their data updated in place
+//! (`update_P/A/q/b`; presolve and zero-dropping off, the constraint rows normalised so the
+//! first set-up's equilibration suits later data). A fit from the closed form takes about 2.8
+//! QP subproblems; see `docs/fit.md` for the measured profile.
 
 use std::fmt;
 use std::time::{Duration, Instant};
@@ -86,7 +107,8 @@ fn is(k: usize, j: usize) -> usize {
 /// ```
 #[derive(Clone, Copy, PartialEq, Debug)]
 pub struct SqpOptions {
-    /// Most QP subproblems per fit (escape descents included). Default 200.
+    /// Most QP subproblems per fit (escape descents included); also the most screening steps
+    /// per escape candidate. Default 200.
     pub max_iterations: usize,
     /// Bound on the violation of the 12 constraints (A.8) at convergence:
     /// `max(‖R Rᵀ − I‖_max, ‖R Sᵀ + S Rᵀ‖_max / max(1, ‖t‖))` (the dual part relative to the
@@ -107,7 +129,7 @@ pub struct SqpOptions {
     /// When to search for a lower minimum after convergence (see the module docs). Default
     /// [`Escape::Always`]: even from the closed form the descent can end in a local minimum of
     /// `J` when the cluster is far from the origin (the moment terms dominate `J` there).
-    /// [`Escape::Never`] is about eight times faster.
+    /// [`Escape::Never`] is about three times faster.
     pub escape: Escape,
     /// Iteration limit of each clarabel solve. Default 50.
     pub qp_max_iterations: u32,
@@ -133,7 +155,9 @@ impl Default for SqpOptions {
 
 /// When the SQP looks for a lower minimum after converging: it descends again from the three
 /// half-turns about the principal axes of the reference cloud and from the four critical points
-/// of `J` without its `S V0` coupling, and keeps the lowest converged `J`. Seven more descents.
+/// of `J` without its `S V0` coupling, and keeps the lowest converged `J`. Seven candidates,
+/// each screened without a QP first and descended by the SQP only if it gets below the best
+/// (module docs).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub enum Escape {
     /// Never: the result is the local minimum reached from the start.
@@ -182,7 +206,8 @@ impl SqpStatus {
 /// Time spent in the parts of one fit (for profiling; wall clock).
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
 pub struct SqpTimings {
-    /// The first clarabel set-up (sparsity analysis, equilibration, allocation).
+    /// clarabel set-ups (sparsity analysis, equilibration, allocation): zero unless this was
+    /// the thread's first fit, or a subproblem failed and was retried with a fresh set-up.
     pub qp_setup: Duration,
     /// Updating clarabel's data for later subproblems.
     pub qp_update: Duration,
@@ -197,7 +222,8 @@ pub struct SqpTimings {
 pub struct SqpReport {
     /// Outcome.
     pub status: SqpStatus,
-    /// QP subproblems solved.
+    /// QP subproblems solved (SQP iterations; the escape search's screening steps solve
+    /// none and are not counted).
     pub iterations: usize,
     /// clarabel iterations over all subproblems.
     pub qp_iterations: u32,
@@ -741,9 +767,9 @@ enum Mode<'a> {
     /// step (the equality-constrained subproblem's solution in closed form) cut back to the
     /// trust region. Stops as soon as `J < below`; or at a local minimum (step ≤ 1e-6); or
     /// where the local model says the minimum ahead is not below: the reduced Hessian is
-    /// positive definite, the last step's decrease matched the model's, and `J` less twice the
-    /// model's remaining decrease is still `≥ below`; or within 1e-2 (entries of R) of a
-    /// rotation in `known`, where the search has already been.
+    /// positive definite, the last step's decrease matched the model's, and `J` less 1.5 times
+    /// the model's remaining decrease is still `≥ below`; or within 5e-2 (entries of R, about
+    /// 3°) of a rotation in `known`, where the search has already been.
     Screen {
         below: f64,
         known: &'a [Matrix3<f64>],
@@ -799,8 +825,8 @@ fn descend(
                 let convex = eig.eigenvalues.min() > 0.0 && newton_size <= radius && modelled;
                 it.j < below
                     || newton_size <= 1e-6
-                    || (convex && it.j + newton.dot(&it.gl) >= below)
-                    || known.iter().any(|k| (it.x.real - k).amax() <= 1e-2)
+                    || (convex && it.j + 0.75 * newton.dot(&it.gl) >= below)
+                    || known.iter().any(|k| (it.x.real - k).amax() <= 5e-2)
             }
         };
         if done {
