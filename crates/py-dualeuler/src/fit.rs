@@ -9,7 +9,7 @@ use std::ffi::CString;
 
 use dualeuler::sqp::{SqpError, SqpOptions, SqpStatus, fit_paper};
 use dualeuler_core::{
-    DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
+    BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
     FitReference, FrameStatus,
 };
 use nalgebra::{Matrix3, Vector3};
@@ -25,6 +25,7 @@ use crate::convert::{
     not_contiguous, output, put_rows, real_array, shape_text,
 };
 use crate::error::{FitError, FitWarning, NonFiniteError, ShapeError, guarded};
+use crate::extraction::CHUNK;
 
 /// A float64 numpy array of any shape.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
@@ -837,12 +838,21 @@ impl FitOut<'_> {
     }
 }
 
-/// Fits every frame of `markers` (`m` per frame) into `out`; the residuals are written
-/// straight into their array by the fitter.
+/// Fits every frame of `job` into `out`: the closed form of a batch [`CHUNK`] frames at a time
+/// ([`fit_chunks`]), otherwise frame by frame ([`fit_each`]).
 ///
 /// # Errors
 /// The frame and the core's error for an infinite coordinate.
-fn fit_frames(
+fn fit_frames(job: &FitJob<'_>, out: &mut FitOut<'_>) -> Result<Failures, (usize, CoreFitError)> {
+    match &job.fitter {
+        Fitter::ClosedForm(reference) if job.batched => fit_chunks(reference, job.markers, out),
+        fitter => fit_each(fitter, job.markers, job.m, out),
+    }
+}
+
+/// [`fit_frames`] frame by frame (the paper's method, and a single frame, whose error message
+/// is the core's); the residuals are written straight into their array by the fitter.
+fn fit_each(
     fitter: &Fitter<'_>,
     markers: &[Vector3<f64>],
     m: usize,
@@ -869,6 +879,65 @@ fn fit_frames(
         }
     }
     Ok(failures)
+}
+
+/// [`fit_frames`] for the closed form of a batch: the core's `fit_batch` writes translations,
+/// RMS and residuals straight into the arrays and the rotations into a stack buffer (the
+/// storage-order crossing, with the dual parts).
+fn fit_chunks(
+    reference: &FitReference<'_, f64>,
+    markers: &[Vector3<f64>],
+    out: &mut FitOut<'_>,
+) -> Result<Failures, (usize, CoreFitError)> {
+    let m = reference.markers();
+    let mut failures = Failures::default();
+    let mut rotations = [Matrix3::zeros(); CHUNK];
+    let mut status = [FrameStatus::Valid; CHUNK];
+    for (c, block) in markers.chunks(CHUNK * m).enumerate() {
+        let (first, k) = (c * CHUNK, block.len() / m);
+        let frames = first..first + k;
+        fit_chunk(
+            reference,
+            first,
+            block,
+            BatchOutput {
+                rotations: &mut rotations[..k],
+                translations: &mut out.translation[frames.clone()],
+                rms: &mut out.rms[frames.clone()],
+                status: &mut status[..k],
+                residuals: Some(&mut out.residuals[first * m..(first + k) * m]),
+            },
+        )?;
+        for (n, (rotation, s)) in frames.zip(rotations.iter().zip(&status)) {
+            if s.is_valid() {
+                out.put_fitted(n, rotation, Status::Valid);
+            } else {
+                let failed = Status::from_frame(*s);
+                out.put_invalid(n, failed);
+                failures.add(n, failed, failed.describe().to_owned());
+            }
+        }
+    }
+    Ok(failures)
+}
+
+/// The core's `fit_batch` of the frames `first..` held in `block`.
+///
+/// # Errors
+/// The frame and the core's error for an infinite coordinate (or another input error).
+pub(crate) fn fit_chunk(
+    reference: &FitReference<'_, f64>,
+    first: usize,
+    block: &[Vector3<f64>],
+    out: BatchOutput<'_, f64>,
+) -> Result<(), (usize, CoreFitError)> {
+    match reference.fit_batch(block, out) {
+        Ok(_) => Ok(()),
+        Err(e @ CoreFitError::NotFinite { index, .. }) => {
+            Err((first + index / reference.markers(), e))
+        }
+        Err(e) => Err((first, e)),
+    }
 }
 
 /// The exception of an infinite coordinate (or another input error) in frame `n`.
@@ -961,16 +1030,11 @@ pub(crate) fn fit_py<'py>(
     collinearity_tolerance: f64,
 ) -> PyResult<FitReport> {
     let args = FitArgs::new(reference, markers, weights, collinearity_tolerance, method)?;
-    let FitJob {
-        fitter,
-        markers,
-        m,
-        count,
-        batched,
-    } = args.job()?;
-    let arrays = FitArrays::new(py, count, batched, m, args.method == Method::Paper)?;
+    let job = args.job()?;
+    let (count, batched) = (job.count, job.batched);
+    let arrays = FitArrays::new(py, count, batched, job.m, args.method == Method::Paper)?;
     let failures = arrays
-        .fill(|out| fit_frames(&fitter, markers, m, out))?
+        .fill(|out| fit_frames(&job, out))?
         .map_err(|(n, e)| frame_fit_error(n, &e, batched))?;
     failures.report(py, count, batched)?;
     arrays.finish()

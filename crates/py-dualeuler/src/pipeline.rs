@@ -18,7 +18,9 @@ use crate::error::batch_error;
 use crate::extraction::{
     CHUNK, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut, default_lock_threshold,
 };
-use crate::fit::{Failures, FitArgs, FitJob, Fitter, FrameFailure, Status, frame_fit_error};
+use crate::fit::{
+    Failures, FitArgs, FitJob, Fitter, FrameFailure, Status, fit_chunk, frame_fit_error,
+};
 
 /// Why the loop stopped.
 #[derive(Clone, PartialEq, Debug)]
@@ -98,21 +100,19 @@ fn fit_and_extract_chunks(
     let mut status = [FrameStatus::Valid; CHUNK];
     for (c, block) in markers.chunks(CHUNK * m).enumerate() {
         let (first, k) = (c * CHUNK, block.len() / m);
-        reference
-            .fit_batch(
-                block,
-                BatchOutput {
-                    rotations: &mut rotations[..k],
-                    translations: &mut translations[..k],
-                    rms: &mut rms[..k],
-                    status: &mut status[..k],
-                    residuals: None,
-                },
-            )
-            .map_err(|e| match e {
-                CoreFitError::NotFinite { index, .. } => Stop::Fit(first + index / m, e),
-                other => Stop::Fit(first, other),
-            })?;
+        fit_chunk(
+            reference,
+            first,
+            block,
+            BatchOutput {
+                rotations: &mut rotations[..k],
+                translations: &mut translations[..k],
+                rms: &mut rms[..k],
+                status: &mut status[..k],
+                residuals: None,
+            },
+        )
+        .map_err(|(n, e)| Stop::Fit(n, e))?;
         let mut start = 0;
         while start < k {
             let end = status[start..k]
