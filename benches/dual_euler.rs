@@ -9,7 +9,7 @@ mod support;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dualeuler::core::{
     DualMatrix3, ExtractOptions, Sequence, compose, compose_matrix, extract, extract_angles,
-    extract_batch,
+    extract_batch, extract_each,
 };
 use nalgebra::{Matrix3, Vector3};
 use support::SplitMix;
@@ -78,6 +78,31 @@ fn bench(c: &mut Criterion) {
             )
             .unwrap();
             black_box(&out);
+        });
+    });
+    // the layout of numpy and C3D outputs: one array per quantity (`extract_each`'s sink)
+    let mut angles = vec![[0.0; 3]; FRAMES];
+    let mut displacements = vec![[0.0; 3]; FRAMES];
+    let mut conditioning = vec![0.0; FRAMES];
+    let mut locked = vec![false; FRAMES];
+    group.bench_function("extract_dual_into_arrays", |b| {
+        b.iter(|| {
+            extract_each(
+                seq,
+                black_box(&f.rotations),
+                black_box(&f.translations),
+                &options,
+                1e-4,
+                false,
+                |n, e| {
+                    angles[n] = e.angles.angles();
+                    displacements[n] = e.angles.displacements();
+                    conditioning[n] = e.conditioning;
+                    locked[n] = e.locked;
+                },
+            )
+            .unwrap();
+            black_box((&angles, &displacements, &conditioning, &locked));
         });
     });
     group.bench_function("extract_dual_batch_continuous", |b| {
