@@ -23,3 +23,13 @@ pub mod markers;
 pub mod pivot;
 pub mod smooth;
 pub mod sqp;
+
+#[cfg(test)]
+mod tests {
+    /// The root package's `simd` feature reaches the core: the workspace declares the core
+    /// without default features, and results cannot tell the vector code from the baseline.
+    #[test]
+    fn simd_feature_reaches_the_core() {
+        assert_eq!(crate::core::SIMD, cfg!(feature = "simd"));
+    }
+}

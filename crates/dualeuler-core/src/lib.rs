@@ -43,6 +43,10 @@ compile_error!(
     "dualeuler-core needs a floating-point backend: enable the `std` or the `libm` feature"
 );
 
+/// Whether the batch kernels ([`extract_each`], [`FitReference::fit_batch`]) are compiled for
+/// the processor's widest vector instructions, chosen at run time (the `simd` feature).
+pub const SIMD: bool = cfg!(feature = "simd");
+
 mod atan2;
 mod dual;
 mod dual_matrix;
