@@ -1,6 +1,8 @@
 //! `dualeuler::pivot` on synthetic stylus poses generated from a known tip offset and
 //! landmark (the generator uses only `p_k = L − R_k t`, never the solver).
 
+mod support;
+
 use std::f64::consts::PI;
 
 use approx::assert_relative_eq;
@@ -12,23 +14,6 @@ const EPS_EXACT: f64 = 1e-9;
 
 const TIP: Vector3<f64> = Vector3::new(1.5, -2.0, -135.0);
 const LANDMARK: Point3<f64> = Point3::new(210.0, -35.0, 80.0);
-
-/// Deterministic standard normal samples (xorshift64* + Box–Muller).
-fn normals(seed: u64, n: usize) -> Vec<f64> {
-    let mut s = seed;
-    let mut uniform = move || {
-        s ^= s >> 12;
-        s ^= s << 25;
-        s ^= s >> 27;
-        ((s.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| {
-            let (u, v) = (uniform(), uniform());
-            (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
-        })
-        .collect()
-}
 
 /// A stylus pivoting on a cone of half-angle `tilt` (rad) about a base orientation, plus a
 /// spin about its own axis, `k` samples.
@@ -72,7 +57,7 @@ fn noisy_positions_stay_within_the_predicted_error() {
     let sigma = 0.5;
     let k = 200;
     let mut poses = cone_poses(k, 25f64.to_radians());
-    let noise = normals(1999, 3 * k);
+    let noise = support::Rng(1999).normals(3 * k);
     for (i, p) in poses.iter_mut().enumerate() {
         p.translation.vector +=
             sigma * Vector3::new(noise[3 * i], noise[3 * i + 1], noise[3 * i + 2]);

@@ -7,6 +7,8 @@
 // Golden files are parallel columns; indexing them side by side reads clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
+mod support;
+
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
@@ -78,23 +80,6 @@ fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {
         }
     }
     r
-}
-
-/// Deterministic standard normal samples (xorshift64* + Box–Muller).
-fn normals(seed: u64, n: usize) -> Vec<f64> {
-    let mut s = seed;
-    let mut uniform = move || {
-        s ^= s >> 12;
-        s ^= s << 25;
-        s ^= s >> 27;
-        ((s.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| {
-            let (u, v) = (uniform(), uniform());
-            (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
-        })
-        .collect()
 }
 
 fn rms(a: &[f64], b: &[f64]) -> f64 {
@@ -342,7 +327,7 @@ fn gcv_recovers_a_known_signal_below_the_noise_level() {
         .iter()
         .map(|&s| 40.0 * (2.0 * PI * 0.7 * s).sin() + 10.0 * (2.0 * PI * 2.1 * s).cos())
         .collect();
-    let noise = normals(7, t.len());
+    let noise = support::Rng(7).normals(t.len());
     let y: Vec<f64> = truth.iter().zip(&noise).map(|(a, e)| a + 0.5 * e).collect();
     let fit = smoothing_spline(&t, &y, &SplineOptions::default()).unwrap();
     let err = rms(&fit.values, &truth);

@@ -1,6 +1,9 @@
-//! What the root package's SQP test and the accuracy study share: a small deterministic
-//! generator (SplitMix64, Steele, Lea & Flood 2014) with Box–Muller normals, so both draw the
-//! same kind of random clusters and motions from a seed.
+//! What the root package's tests and the accuracy study share: a small deterministic
+//! generator (SplitMix64, Steele, Lea & Flood 2014) with Box–Muller normals, so they draw
+//! noise, clusters and motions from a seed.
+
+// each test binary compiles this module and uses a part of it
+#![allow(dead_code)]
 
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
@@ -21,6 +24,11 @@ impl Rng {
     pub fn normal(&mut self) -> f64 {
         let (u, v) = (self.uniform().max(1e-300), self.uniform());
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+
+    /// `n` standard normal draws.
+    pub fn normals(&mut self, n: usize) -> Vec<f64> {
+        (0..n).map(|_| self.normal()).collect()
     }
 
     /// A vector of independent normal coordinates with standard deviation `s`.
