@@ -238,16 +238,7 @@ fn virtual_clock_noise_off_is_exact_to_the_word_resolution() {
     let mut flock = Flock::new(VirtualPort::new(emu), Options::default());
     let acquisition = run(&mut flock, &steps, &selector, 5, 2, 0);
     assert_records_follow_the_gimbal(&g, &acquisition);
-    for estimator in [Estimator::ClosedForm, Estimator::Paper] {
-        let results = analyse(&g, &acquisition, estimator, 6);
-        let (rotation, translation) = worst(&results);
-        eprintln!("{estimator:?}: worst {rotation}° {translation} mm");
-        assert!(rotation < QUANTISATION_DEG, "{estimator:?} {rotation}°");
-        assert!(
-            translation < QUANTISATION_MM,
-            "{estimator:?} {translation} mm"
-        );
-    }
+    assert_within_word_resolution(&g, &acquisition, 6);
 }
 
 #[test]
@@ -300,8 +291,14 @@ fn over_a_pseudo_terminal_the_records_follow_the_gimbal() {
     let mut flock = Flock::open(pty.path(), 115_200, Options::default()).unwrap();
     let acquisition = run(&mut flock, &steps, &selector, 5, 3, 3);
     assert_records_follow_the_gimbal(&g, &acquisition);
+    assert_within_word_resolution(&g, &acquisition, 1);
+}
+
+/// Noise off, through the Flock's words: both estimators' worst errors stay below the words'
+/// resolution ([`QUANTISATION_DEG`], [`QUANTISATION_MM`]).
+fn assert_within_word_resolution(g: &Gimbal, acquisition: &gimbal::Acquisition, sqp_every: usize) {
     for estimator in [Estimator::ClosedForm, Estimator::Paper] {
-        let results = analyse(&g, &acquisition, estimator, 1);
+        let results = analyse(g, acquisition, estimator, sqp_every);
         let (rotation, translation) = worst(&results);
         eprintln!("{estimator:?}: worst {rotation}° {translation} mm");
         assert!(rotation < QUANTISATION_DEG, "{estimator:?} {rotation}°");
