@@ -58,7 +58,6 @@
 //! # Ok::<(), dualeuler::ankle::AnkleError>(())
 //! ```
 
-use std::fmt;
 use std::path::Path;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
@@ -103,18 +102,22 @@ const PIVOT_MARGIN: usize = 8;
 const PIVOT_CONE_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
 /// Why the ankle study failed.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum AnkleError {
     /// Reading, decoding or recording a capture (the driver's error).
-    Capture(fob_driver::Error),
+    #[error("capture: {0}")]
+    Capture(#[from] fob_driver::Error),
     /// Reading or writing a study file.
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: String,
         /// What went wrong.
+        #[source]
         error: std::io::Error,
     },
     /// The manifest `study.txt` is malformed.
+    #[error("study manifest line {line}: {message}")]
     Manifest {
         /// 1-based line.
         line: usize,
@@ -122,6 +125,7 @@ pub enum AnkleError {
         message: String,
     },
     /// A capture did not decode cleanly (truncated, framing errors or dropped bytes).
+    #[error("session {session}: {message}")]
     BadSession {
         /// The session (capture stem).
         session: String,
@@ -129,6 +133,7 @@ pub enum AnkleError {
         message: String,
     },
     /// A manifest window lies beyond the session's cycles.
+    #[error("window of {point} ends at cycle {end}, but the session has {cycles} cycles")]
     WindowOutOfRange {
         /// The point (or `neutral`).
         point: String,
@@ -138,24 +143,31 @@ pub enum AnkleError {
         cycles: usize,
     },
     /// The pivot calibration of a digitised point failed.
+    #[error("pivot calibration of {point}: {error}")]
     Pivot {
         /// The point.
         point: String,
         /// Why.
+        #[source]
         error: PivotError,
     },
     /// The shank frame or the sensor-to-segment chain failed.
-    Anatomy(AnatomyError),
+    #[error("anatomy: {0}")]
+    Anatomy(#[from] AnatomyError),
     /// Smoothing a foot-marker trajectory failed.
+    #[error("smoothing {trial}: {error}")]
     Smooth {
         /// The trial.
         trial: String,
         /// Why.
+        #[source]
         error: SmoothError,
     },
     /// The foot markers cannot be fitted.
-    Fit(FitError),
+    #[error("fit: {0}")]
+    Fit(#[from] FitError),
     /// Frames of a trial could not be fitted (status other than valid).
+    #[error("{trial}: {count} frames could not be fitted")]
     InvalidFrames {
         /// The trial.
         trial: String,
@@ -163,6 +175,7 @@ pub enum AnkleError {
         count: usize,
     },
     /// The paper's SQP estimator failed or did not converge on a frame.
+    #[error("{trial} frame {frame}: paper estimator: {message}")]
     Sqp {
         /// The trial.
         trial: String,
@@ -172,67 +185,8 @@ pub enum AnkleError {
         message: String,
     },
     /// The dual Euler extraction failed.
+    #[error("dual Euler extraction: {0}")]
     Extract(String),
-}
-
-impl fmt::Display for AnkleError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Capture(e) => write!(f, "capture: {e}"),
-            Self::Io { path, error } => write!(f, "{path}: {error}"),
-            Self::Manifest { line, message } => write!(f, "study manifest line {line}: {message}"),
-            Self::BadSession { session, message } => write!(f, "session {session}: {message}"),
-            Self::WindowOutOfRange { point, end, cycles } => write!(
-                f,
-                "window of {point} ends at cycle {end}, but the session has {cycles} cycles"
-            ),
-            Self::Pivot { point, error } => write!(f, "pivot calibration of {point}: {error}"),
-            Self::Anatomy(e) => write!(f, "anatomy: {e}"),
-            Self::Smooth { trial, error } => write!(f, "smoothing {trial}: {error}"),
-            Self::Fit(e) => write!(f, "fit: {e}"),
-            Self::InvalidFrames { trial, count } => {
-                write!(f, "{trial}: {count} frames could not be fitted")
-            }
-            Self::Sqp {
-                trial,
-                frame,
-                message,
-            } => write!(f, "{trial} frame {frame}: paper estimator: {message}"),
-            Self::Extract(e) => write!(f, "dual Euler extraction: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for AnkleError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Self::Capture(e) => Some(e),
-            Self::Io { error, .. } => Some(error),
-            Self::Pivot { error, .. } => Some(error),
-            Self::Anatomy(e) => Some(e),
-            Self::Smooth { error, .. } => Some(error),
-            Self::Fit(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<fob_driver::Error> for AnkleError {
-    fn from(e: fob_driver::Error) -> Self {
-        Self::Capture(e)
-    }
-}
-
-impl From<AnatomyError> for AnkleError {
-    fn from(e: AnatomyError) -> Self {
-        Self::Anatomy(e)
-    }
-}
-
-impl From<FitError> for AnkleError {
-    fn from(e: FitError) -> Self {
-        Self::Fit(e)
-    }
 }
 
 // ---------------------------------------------------------------------------------------------

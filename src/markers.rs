@@ -26,7 +26,6 @@
 //! reported. Frames where either cluster has fewer than three markers, or a degenerate fit,
 //! are invalid: NaN in the output with [`RelativeRow::valid`] false, never a guess.
 
-use std::fmt;
 use std::path::Path;
 
 use dualeuler_core::{
@@ -38,18 +37,22 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaterni
 use crate::anatomy::{AnatomyError, ShankLandmarks, Side, shank_frame};
 
 /// Why marker data could not be read or processed.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum MarkerError {
     /// Reading a file.
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: String,
         /// What went wrong.
+        #[source]
         error: std::io::Error,
     },
     /// The C3D library rejected the file.
+    #[error("C3D: {0}")]
     C3d(String),
     /// A text file (TRC, CSV) is malformed.
+    #[error("{format} line {line}: {message}")]
     Parse {
         /// The format.
         format: &'static str,
@@ -59,14 +62,19 @@ pub enum MarkerError {
         message: String,
     },
     /// Units other than m, cm, mm.
+    #[error("unsupported point units {0:?} (m, cm, mm)")]
     Units(String),
     /// The file's extension is not .c3d, .trc or .csv.
+    #[error("{0}: not a .c3d, .trc or .csv file")]
     UnknownFormat(String),
     /// The sampling rate is missing or not positive.
+    #[error("sampling rate {0} Hz is not positive")]
     Rate(f64),
     /// A named marker is not in the trial.
+    #[error("marker {0:?} is not in the trial")]
     UnknownMarker(String),
     /// Fewer than three markers named for a segment.
+    #[error("{segment}: {got} markers named, at least 3 needed")]
     TooFewMarkers {
         /// `shank` or `foot`.
         segment: &'static str,
@@ -74,8 +82,10 @@ pub enum MarkerError {
         got: usize,
     },
     /// No frame has every named marker (or the chosen reference frame misses some).
+    #[error("no frame has every named marker")]
     NoReferenceFrame,
     /// The chosen reference frame is beyond the trial.
+    #[error("reference frame {frame} beyond the trial's {frames} frames")]
     ReferenceOutOfRange {
         /// The frame asked for.
         frame: usize,
@@ -83,68 +93,17 @@ pub enum MarkerError {
         frames: usize,
     },
     /// The reference configuration cannot be fitted (collinear markers, …).
-    Fit(FitError),
+    #[error("reference configuration: {0}")]
+    Fit(#[from] FitError),
     /// The anatomical frame.
-    Anatomy(AnatomyError),
+    #[error("anatomical frame: {0}")]
+    Anatomy(#[from] AnatomyError),
     /// The three points of [`SegmentFrame::Axes`] are collinear or coincident.
+    #[error("the points of the axes are collinear")]
     DegenerateAxes,
     /// The dual Euler extraction.
+    #[error("dual Euler extraction: {0}")]
     Extract(String),
-}
-
-impl fmt::Display for MarkerError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Io { path, error } => write!(f, "{path}: {error}"),
-            Self::C3d(e) => write!(f, "C3D: {e}"),
-            Self::Parse {
-                format,
-                line,
-                message,
-            } => write!(f, "{format} line {line}: {message}"),
-            Self::Units(u) => write!(f, "unsupported point units {u:?} (m, cm, mm)"),
-            Self::UnknownFormat(p) => write!(f, "{p}: not a .c3d, .trc or .csv file"),
-            Self::Rate(r) => write!(f, "sampling rate {r} Hz is not positive"),
-            Self::UnknownMarker(m) => write!(f, "marker {m:?} is not in the trial"),
-            Self::TooFewMarkers { segment, got } => {
-                write!(f, "{segment}: {got} markers named, at least 3 needed")
-            }
-            Self::NoReferenceFrame => write!(f, "no frame has every named marker"),
-            Self::ReferenceOutOfRange { frame, frames } => {
-                write!(
-                    f,
-                    "reference frame {frame} beyond the trial's {frames} frames"
-                )
-            }
-            Self::Fit(e) => write!(f, "reference configuration: {e}"),
-            Self::Anatomy(e) => write!(f, "anatomical frame: {e}"),
-            Self::DegenerateAxes => write!(f, "the points of the axes are collinear"),
-            Self::Extract(e) => write!(f, "dual Euler extraction: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for MarkerError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Self::Io { error, .. } => Some(error),
-            Self::Fit(e) => Some(e),
-            Self::Anatomy(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<FitError> for MarkerError {
-    fn from(e: FitError) -> Self {
-        Self::Fit(e)
-    }
-}
-
-impl From<AnatomyError> for MarkerError {
-    fn from(e: AnatomyError) -> Self {
-        Self::Anatomy(e)
-    }
 }
 
 /// Marker trajectories of one trial.
