@@ -46,13 +46,16 @@
 //! global minimum 42° from the minimum reached from the closed form).
 //!
 //! The escape search screens each candidate before it spends a QP on it: a descent of the same
-//! trust-region form whose steps are the tangent Newton step (the equality-constrained QP's
-//! solution, computed directly) cut back to the trust region, stopped as soon as `J` falls
-//! below the best minimum, at a local minimum, where the local model shows the minimum ahead
-//! is not lower, or near a point the search has already visited. Only a candidate that gets
-//! below the best is then descended by the SQP (clarabel), which gives the returned point. On
-//! the bench's frames (4 markers, 0.5 mm noise) about four screening steps per candidate
-//! replace the six to seven SQP iterations each candidate took.
+//! trust-region form in the six local coordinates `(ω, v)` of the point `(exp([ω]×) R, t + v)`,
+//! where `J`'s gradient and exact Hessian are sums over the markers (no 18×18 algebra) and the
+//! retraction is Rodrigues' formula (no projection). Its steps are Newton steps with the
+//! translation eliminated — the Schur complement of the translation block is the Hessian of `J`
+//! minimised over the translation, and where it is indefinite its eigenvalues are replaced by
+//! their absolute values — cut back to the trust region. It stops as soon as `J` falls below the
+//! best minimum, at a local minimum, where the local model shows the minimum ahead is not lower
+//! (trusted only within about 1° of that minimum), or near a point the search has already
+//! visited. Only a candidate that gets below the best is then descended by the SQP (clarabel)
+//! from its projection, which gives the returned point.
 //!
 //! # Cost
 //! The clarabel solvers (one for each QP form; the sparsity is the same for every frame) are
@@ -68,8 +71,8 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
 };
-use dualeuler_core::{DualMatrix3, FitError, FitOptions, fit_frame, nearest_rotation};
-use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3};
+use dualeuler_core::{DualMatrix3, FitError, FitOptions, fit_frame};
+use nalgebra::{Matrix3, Matrix6, Rotation3, SMatrix, SVector, Vector3, Vector6};
 
 /// Number of variables: the entries of R and S.
 const NX: usize = 18;
@@ -129,7 +132,7 @@ pub struct SqpOptions {
     /// When to search for a lower minimum after convergence (see the module docs). Default
     /// [`Escape::Always`]: even from the closed form the descent can end in a local minimum of
     /// `J` when the cluster is far from the origin (the moment terms dominate `J` there).
-    /// [`Escape::Never`] is about three times faster.
+    /// [`Escape::Never`] is about 1.4 times faster.
     pub escape: Escape,
     /// Iteration limit of each clarabel solve. Default 50.
     pub qp_max_iterations: u32,
@@ -419,6 +422,55 @@ impl Problem {
         normal
             .cholesky()
             .map_or_else(Vector3::zeros, |ch| ch.solve(&rhs))
+    }
+
+    /// `J` at `(R, t)` with its gradient and Hessian in the scaled coordinates `y = (ω, v / L)`
+    /// of the point `(exp([ω]×) R, t + v)` (`L` = `Problem::length`). With `uᵢ = R V0ᵢ`,
+    /// `zᵢ = R W0ᵢ` the residuals are `e1ᵢ = Vᵢ − uᵢ`, `e2ᵢ = Wᵢ − zᵢ − t × uᵢ`, and to second
+    /// order `e1ᵢ + [uᵢ]× ω − ½ ω×(ω×uᵢ)` and
+    /// `e2ᵢ + ([zᵢ]× + [t]×[uᵢ]×) ω + [uᵢ]× v − ½ ω×(ω×zᵢ) − ½ t×(ω×(ω×uᵢ)) − v×(ω×uᵢ)`: the
+    /// Hessian is `2/n Σ JᵢᵀJᵢ + Qᵢ`, `Jᵢ` the residuals' Jacobian and `dᵀQᵢd` twice their
+    /// second-order terms dotted with the residuals.
+    fn chart(&self, r: &Matrix3<f64>, t: &Vector3<f64>) -> Chart {
+        let n = self.v0.len() as f64;
+        let sym = |m: Matrix3<f64>| (m + m.transpose()) * 0.5;
+        let (mut j, mut gw, mut gv) = (0.0, Vector3::zeros(), Vector3::zeros());
+        let (mut hww, mut hwv, mut hvv) = (Matrix3::zeros(), Matrix3::zeros(), Matrix3::zeros());
+        for i in 0..self.v0.len() {
+            let (u, z) = (r * self.v0[i], r * self.w0[i]);
+            let (e1, e2) = (self.v[i] - u, self.w[i] - z - t.cross(&u));
+            j += e1.norm_squared() + e2.norm_squared();
+            // ∂e1/∂ω = [u]×, ∂e2/∂ω = a, ∂e2/∂v = [u]×
+            let ux = u.cross_matrix();
+            let a = z.cross_matrix() + t.cross_matrix() * ux;
+            gw += ux.tr_mul(&e1) + a.tr_mul(&e2);
+            gv += ux.tr_mul(&e2);
+            // e·(ω×(ω×x)) = (e·ω)(x·ω) − (e·x)‖ω‖², and e2·(t×X) = (e2×t)·X
+            let p = e2.cross(t);
+            let curvature = Matrix3::from_diagonal_element(e1.dot(&u) + e2.dot(&z) + p.dot(&u))
+                - sym(e1 * u.transpose() + e2 * z.transpose() + p * u.transpose());
+            hww += ux.tr_mul(&ux) + a.tr_mul(&a) + curvature;
+            hwv += a.tr_mul(&ux) + Matrix3::from_diagonal_element(e2.dot(&u)) - e2 * u.transpose();
+            hvv += ux.tr_mul(&ux);
+        }
+        let (f, l) = (2.0 / n, self.length);
+        let mut g = Vector6::zeros();
+        g.fixed_rows_mut::<3>(0).copy_from(&(gw * f));
+        g.fixed_rows_mut::<3>(3).copy_from(&(gv * (f * l)));
+        let mut h = Matrix6::zeros();
+        h.fixed_view_mut::<3, 3>(0, 0).copy_from(&(hww * f));
+        h.fixed_view_mut::<3, 3>(0, 3).copy_from(&(hwv * (f * l)));
+        h.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&(hwv.transpose() * (f * l)));
+        h.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(hvv * (f * l * l)));
+        Chart {
+            r: *r,
+            t: *t,
+            j: j / n,
+            g,
+            h,
+        }
     }
 }
 
@@ -727,6 +779,63 @@ impl Iterate {
     }
 }
 
+/// A point `(R, t)` of the escape search's screening descent with its local model
+/// ([`Problem::chart`]): `J`, and its gradient and Hessian in the scaled coordinates
+/// `y = (ω, v / L)` of `(exp([ω]×) R, t + v)`.
+struct Chart {
+    r: Matrix3<f64>,
+    t: Vector3<f64>,
+    j: f64,
+    g: Vector6<f64>,
+    h: Matrix6<f64>,
+}
+
+impl Chart {
+    /// The model's Newton step `−P⁻¹ g`, the translation eliminated: with
+    /// `H = [[A, B], [Bᵀ, C]]` (rotation, translation) and `C` positive definite (markers not
+    /// collinear), `H` is positive definite iff the Schur complement `A − B C⁻¹ Bᵀ` (the Hessian
+    /// of `J` minimised over the translation) is. `P` is `H` with that complement's eigenvalues
+    /// replaced by their absolute values (floored at 1e-10 of the largest, itself at least
+    /// `floor`): `H` itself where `H` is positive definite. Returns the step, `P` and whether `H`
+    /// is positive definite.
+    fn newton(&self, floor: f64) -> (Vector6<f64>, Matrix6<f64>, bool) {
+        let a = self.h.fixed_view::<3, 3>(0, 0).into_owned();
+        let b = self.h.fixed_view::<3, 3>(0, 3).into_owned();
+        let Some(c) = self.h.fixed_view::<3, 3>(3, 3).into_owned().cholesky() else {
+            return (-self.g, Matrix6::identity(), false);
+        };
+        let (cb, cg) = (c.solve(&b.transpose()), c.solve(&self.g.fixed_rows::<3>(3)));
+        let schur = a - b * cb;
+        let rhs = self.g.fixed_rows::<3>(0) - b * cg;
+        let (w, modified, convex) = match schur.cholesky() {
+            Some(ch) => (-ch.solve(&rhs), schur, true),
+            None => {
+                let eig = schur.symmetric_eigen();
+                let top = eig.eigenvalues.amax().max(floor);
+                let mu = eig.eigenvalues.map(|m| m.abs().max(top * 1e-10));
+                let v = &eig.eigenvectors;
+                let inverse = v * Matrix3::from_diagonal(&mu.map(|m| 1.0 / m)) * v.transpose();
+                let modified = v * Matrix3::from_diagonal(&mu) * v.transpose();
+                (-(inverse * rhs), modified, false)
+            }
+        };
+        let mut p = self.h;
+        let mut pa = p.fixed_view_mut::<3, 3>(0, 0);
+        pa += modified - schur;
+        // the best translation step for the rotation step w
+        let v = -(cg + cb * w);
+        (Vector6::new(w[0], w[1], w[2], v[0], v[1], v[2]), p, convex)
+    }
+
+    /// Size of the step `y` in the SQP's units, `‖D⁻¹ d‖∞` of the entries of
+    /// `(δR, δS) = ([ω]× R, [t]× [ω]× R + [v]× R)`, `v = L y_v`.
+    fn scaled_size(&self, y: &Vector6<f64>, length: f64) -> f64 {
+        let dr = y.fixed_rows::<3>(0).cross_matrix() * self.r;
+        let ds = self.t.cross_matrix() * dr / length + y.fixed_rows::<3>(3).cross_matrix() * self.r;
+        dr.amax().max(ds.amax())
+    }
+}
+
 /// `max(‖c₁‖∞, ‖c₂‖∞ / max(1, ‖t‖))` for the constraints `c₁` of `R Rᵀ = I` and `c₂` of
 /// `R Sᵀ + S Rᵀ = 0`: the entries of S are lengths of the size of `t`, so `c₂` is measured
 /// relative to it (rounding alone leaves `c₂ ≈ ε ‖t‖`).
@@ -758,39 +867,18 @@ fn from_vector(v: &Vec18) -> DualMatrix3<f64> {
     )
 }
 
-/// How [`descend`] computes its steps.
-#[derive(Clone, Copy, PartialEq, Debug)]
-enum Mode<'a> {
-    /// The SQP: each step solves the QP subproblem with clarabel.
-    Sqp,
-    /// The escape search's screening of a candidate start: each step is the tangent Newton
-    /// step (the equality-constrained subproblem's solution in closed form) cut back to the
-    /// trust region. Stops as soon as `J < below`; or at a local minimum (step ≤ 1e-6); or
-    /// where the local model says the minimum ahead is not below: the reduced Hessian is
-    /// positive definite, the last step's decrease matched the model's, and `J` less 1.5 times
-    /// the model's remaining decrease is still `≥ below`; or within 5e-2 (entries of R, about
-    /// 3°) of a rotation in `known`, where the search has already been.
-    Screen {
-        below: f64,
-        known: &'a [Matrix3<f64>],
-    },
-}
-
-/// Runs the trust-region descent from a feasible point until convergence or a limit; returns
-/// the last iterate, the size of its remaining Newton step and the status. `iterations` counts
-/// the steps (QP subproblems in [`Mode::Sqp`]).
+/// Runs the SQP from a feasible point until convergence or a limit; returns the last iterate,
+/// the size of its remaining Newton step and the status. `iterations` counts the QP
+/// subproblems.
 fn descend(
     problem: &Problem,
     qp: &mut Qp,
     start: DualMatrix3<f64>,
     options: &SqpOptions,
-    mode: Mode<'_>,
     iterations: &mut usize,
 ) -> Result<(Iterate, f64, SqpStatus), SqpError> {
     let mut it = Iterate::new(problem, start);
     let mut radius = options.initial_trust_radius;
-    // whether the last step's decrease matched the model's
-    let mut modelled = false;
     // variable scaling d = D y: entries of S are lengths
     let mut scale = Vec18::repeat(1.0);
     for k in 0..3 {
@@ -815,36 +903,20 @@ fn descend(
                 * eig.eigenvectors.transpose())
             * (z.transpose() * it.gl));
         let newton_size = newton.component_div(&scale).amax();
-        let done = match mode {
-            Mode::Sqp => {
-                it.violation <= options.constraint_tolerance
-                    && it.kkt <= options.kkt_tolerance
-                    && newton_size <= options.step_tolerance
-            }
-            Mode::Screen { below, known } => {
-                let convex = eig.eigenvalues.min() > 0.0 && newton_size <= radius && modelled;
-                it.j < below
-                    || newton_size <= 1e-6
-                    || (convex && it.j + 0.75 * newton.dot(&it.gl) >= below)
-                    || known.iter().any(|k| (it.x.real - k).amax() <= 5e-2)
-            }
-        };
-        if done {
+        if it.violation <= options.constraint_tolerance
+            && it.kkt <= options.kkt_tolerance
+            && newton_size <= options.step_tolerance
+        {
             return Ok((it, newton_size, SqpStatus::Converged));
         }
         if *iterations >= options.max_iterations {
             return Ok((it, newton_size, SqpStatus::IterationLimit));
         }
         *iterations += 1;
-        let y = match mode {
-            Mode::Sqp => {
-                let p = z * hr_pd * z.transpose() + (Mat18::identity() - z * z.transpose()) * top;
-                match sqp_step(qp, &it, &p, &scale, newton_size.min(radius), radius)? {
-                    Ok(y) => y,
-                    Err(failure) => return Ok((it, newton_size, SqpStatus::Subproblem(failure))),
-                }
-            }
-            Mode::Screen { .. } => newton.component_div(&scale) * (radius / newton_size).min(1.0),
+        let p = z * hr_pd * z.transpose() + (Mat18::identity() - z * z.transpose()) * top;
+        let y = match sqp_step(qp, &it, &p, &scale, newton_size.min(radius), radius)? {
+            Ok(y) => y,
+            Err(failure) => return Ok((it, newton_size, SqpStatus::Subproblem(failure))),
         };
         let step = y.component_mul(&scale);
         // the model's decrease, dᵀ P d split into its tangent and normal parts
@@ -858,26 +930,109 @@ fn descend(
         // rounding-level distance of the projected point from the manifold times the (non-zero)
         // constrained gradient, which swamps the last Newton steps
         let actual = (it.j + it.lambda.dot(&it.c)) - (trial.j + it.lambda.dot(&trial.c));
-        let step_size = y.amax();
-        // near convergence J differences drown in rounding: then accept any step that does
-        // not increase J beyond it
-        let noise = 64.0 * f64::EPSILON * it.j.abs().max(problem.h * 1e-300);
-        let ratio = if predicted <= noise {
-            if actual >= -noise { 1.0 } else { -1.0 }
-        } else {
-            actual / predicted
-        };
-        if ratio < 0.25 {
-            radius = 0.25 * step_size.min(radius);
-        } else if ratio > 0.75 && step_size >= 0.99 * radius {
-            radius = (2.0 * radius).min(options.max_trust_radius);
-        }
+        let ratio;
+        (ratio, radius) = trust_update(problem, it.j, actual, predicted, y.amax(), radius, options);
         if ratio > 1e-4 {
             it = trial;
         }
-        modelled = (0.75..=1.33).contains(&ratio);
         if radius < 1e-14 {
             return Ok((it, newton_size, SqpStatus::Stalled));
+        }
+    }
+}
+
+/// The trust-region test of a step of size `step_size` (scaled units) from a point where `J = j`:
+/// the ratio of the actual to the predicted decrease and the new radius. Near convergence `J`
+/// differences drown in rounding: then any step that does not increase `J` beyond it counts as
+/// a full match.
+fn trust_update(
+    problem: &Problem,
+    j: f64,
+    actual: f64,
+    predicted: f64,
+    step_size: f64,
+    radius: f64,
+    options: &SqpOptions,
+) -> (f64, f64) {
+    let noise = 64.0 * f64::EPSILON * j.abs().max(problem.h * 1e-300);
+    let ratio = if predicted <= noise {
+        if actual >= -noise { 1.0 } else { -1.0 }
+    } else {
+        actual / predicted
+    };
+    let radius = if ratio < 0.25 {
+        0.25 * step_size.min(radius)
+    } else if ratio > 0.75 && step_size >= 0.99 * radius {
+        (2.0 * radius).min(options.max_trust_radius)
+    } else {
+        radius
+    };
+    (ratio, radius)
+}
+
+/// The escape search's screening of a candidate start: a trust-region descent of the same form
+/// as [`descend`] whose steps are the model's Newton step ([`Chart::newton`]) cut back to the
+/// trust region, retracted as `(exp([ω]×) R, t + v)` (Rodrigues). Stops as soon as
+/// `J < below`; or at a local minimum (step ≤ 1e-6); or where the local model says the minimum
+/// ahead is not below: the Hessian is positive definite, the remaining step is inside the trust
+/// region and ≤ 2e-2 (entries of R, about 1°: the quadratic model is trusted only that near its
+/// minimum), the last step's decrease matched the model's, and `J` less 1.5 times the model's
+/// remaining decrease is still `≥ below`; or within
+/// 5e-2 (entries of R, about 3°) of a rotation in `known`, where the search has already been;
+/// or after `max_iterations` steps. Returns the last point.
+fn screen(
+    problem: &Problem,
+    start: Chart,
+    below: f64,
+    known: &[Matrix3<f64>],
+    options: &SqpOptions,
+) -> Chart {
+    let mut at = start;
+    let mut radius = options.initial_trust_radius;
+    // whether the last step's decrease matched the model's
+    let mut modelled = false;
+    let mut steps = 0;
+    loop {
+        let (newton, p, convex) = at.newton(problem.h * 1e-12);
+        let size = at.scaled_size(&newton, problem.length);
+        // J less 1.5 times the model's decrease −½ gᵀ(−P⁻¹g)
+        let settled = convex
+            && size <= radius
+            && size <= 2e-2
+            && modelled
+            && at.j + 0.75 * newton.dot(&at.g) >= below;
+        if at.j < below
+            || size <= 1e-6
+            || settled
+            || known.iter().any(|k| (at.r - k).amax() <= 5e-2)
+            || steps >= options.max_iterations
+        {
+            return at;
+        }
+        steps += 1;
+        let y = newton * (radius / size).min(1.0);
+        let predicted = -(at.g.dot(&y) + 0.5 * y.dot(&(p * y)));
+        let turn = Rotation3::new(y.fixed_rows::<3>(0).into_owned());
+        let trial = problem.chart(
+            &(turn.matrix() * at.r),
+            &(at.t + y.fixed_rows::<3>(3) * problem.length),
+        );
+        let ratio;
+        (ratio, radius) = trust_update(
+            problem,
+            at.j,
+            at.j - trial.j,
+            predicted,
+            size.min(radius),
+            radius,
+            options,
+        );
+        if ratio > 1e-4 {
+            at = trial;
+        }
+        modelled = (0.75..=1.33).contains(&ratio);
+        if radius < 1e-14 {
+            return at;
         }
     }
 }
@@ -1046,22 +1201,17 @@ fn run_with(
 ) -> Result<SqpReport, SqpError> {
     let mut iterations = 0;
     let mut restarts = 0;
-    let (mut best, mut newton_step, mut status) = descend(
-        problem,
-        qp,
-        start.project(),
-        options,
-        Mode::Sqp,
-        &mut iterations,
-    )?;
+    let (mut best, mut newton_step, mut status) =
+        descend(problem, qp, start.project(), options, &mut iterations)?;
     if escape && status.is_converged() {
-        // half-turns about the principal axes of the reference cloud, R' = R F, F = 2aaᵀ − I,
-        // and the critical points of J without its S coupling, each descended from
+        // half-turns about the principal axes of the reference cloud, R' = R F, F = 2aaᵀ − I
+        // (a rotation up to rounding; the SQP's start is projected), and the critical points of
+        // J without its S coupling, each descended from
         let r = best.x.real;
         let flips: Vec<Matrix3<f64>> = (0..3)
             .map(|k| {
                 let axis = problem.axes.column(k);
-                nearest_rotation(&(r * (axis * axis.transpose() * 2.0 - Matrix3::identity())))
+                r * (axis * axis.transpose() * 2.0 - Matrix3::identity())
             })
             .chain(problem.critical.iter().copied())
             .collect();
@@ -1072,21 +1222,15 @@ fn run_with(
                 break;
             }
             // screened first (no QP); the SQP only from a point below the best minimum
-            let t = problem.best_translation(&rf);
-            let x = DualMatrix3::from_rotation_translation(&rf, &t);
             let below = best.j * (1.0 - 1e-12);
-            let mut screened = 0;
-            let mode = Mode::Screen {
-                below,
-                known: &known,
-            };
-            let (found, _, _) = descend(problem, qp, x, options, mode, &mut screened)?;
+            let start = problem.chart(&rf, &problem.best_translation(&rf));
+            let found = screen(problem, start, below, &known, options);
             if found.j >= below {
-                known.push(found.x.real);
+                known.push(found.r);
                 continue;
             }
-            let (it, step, st) =
-                descend(problem, qp, found.x, options, Mode::Sqp, &mut iterations)?;
+            let x = DualMatrix3::from_rotation_translation(&found.r, &found.t).project();
+            let (it, step, st) = descend(problem, qp, x, options, &mut iterations)?;
             if st.is_converged() && it.j < below {
                 restarts += 1;
                 known.push(it.x.real);
