@@ -993,6 +993,12 @@ fn screen(
     let mut modelled = false;
     let mut steps = 0;
     loop {
+        if at.j < below
+            || known.iter().any(|k| (at.r - k).amax() <= 5e-2)
+            || steps >= options.max_iterations
+        {
+            return at;
+        }
         let (newton, p, convex) = at.newton(problem.h * 1e-12);
         let size = at.scaled_size(&newton, problem.length);
         // J less 1.5 times the model's decrease −½ gᵀ(−P⁻¹g)
@@ -1001,12 +1007,7 @@ fn screen(
             && size <= 2e-2
             && modelled
             && at.j + 0.75 * newton.dot(&at.g) >= below;
-        if at.j < below
-            || size <= 1e-6
-            || settled
-            || known.iter().any(|k| (at.r - k).amax() <= 5e-2)
-            || steps >= options.max_iterations
-        {
+        if size <= 1e-6 || settled {
             return at;
         }
         steps += 1;
