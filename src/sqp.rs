@@ -972,14 +972,14 @@ fn trust_update(
 
 /// The escape search's screening of a candidate start: a trust-region descent of the same form
 /// as [`descend`] whose steps are the model's Newton step ([`Chart::newton`]) cut back to the
-/// trust region, retracted as `(exp([ω]×) R, t + v)` (Rodrigues). Stops as soon as
-/// `J < below`; or at a local minimum (step ≤ 1e-6); or where the local model says the minimum
-/// ahead is not below: the Hessian is positive definite, the remaining step is inside the trust
-/// region and ≤ 2e-2 (entries of R, about 1°: the quadratic model is trusted only that near its
-/// minimum), the last step's decrease matched the model's, and `J` less 1.5 times the model's
-/// remaining decrease is still `≥ below`; or within
-/// 5e-2 (entries of R, about 3°) of a rotation in `known`, where the search has already been;
-/// or after `max_iterations` steps. Returns the last point.
+/// trust region, retracted as `(exp([ω]×) R, t + v)` (Rodrigues; the points stay proper dual
+/// rotations, so the merit function is `J`). Stops as soon as `J < below`; or within 5e-2
+/// (entries of R, about 3°) of a rotation in `known`, where the search has already been; or
+/// after `max_iterations` steps; or at a local minimum (step ≤ 1e-6); or where the local model
+/// says the minimum ahead is not below: the Hessian is positive definite, the remaining step is
+/// inside the trust region and ≤ 2e-2 (entries of R, about 1°: the quadratic model is trusted
+/// only that near its minimum), the last step's decrease matched the model's, and `J` less 1.5
+/// times the model's remaining decrease is still `≥ below`. Returns the last point.
 fn screen(
     problem: &Problem,
     start: Chart,
