@@ -7,7 +7,7 @@
 
 use std::ffi::CString;
 
-use dualeuler::sqp::{SqpError, SqpOptions, SqpStatus, fit_paper};
+use dualeuler::sqp::{Escape, SqpError, SqpOptions, SqpStatus, fit_paper};
 use dualeuler_core::{
     BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
     FitReference, FrameStatus,
@@ -174,7 +174,7 @@ pub(crate) enum Fitter<'a> {
 }
 
 impl<'a> Fitter<'a> {
-    /// The fitter of `method` for `reference`.
+    /// The fitter of `method` for `reference` (`escape`: the paper's global-minimum search).
     ///
     /// # Errors
     /// The core's reference and weight errors; `ValueError` for weights with the paper's
@@ -184,6 +184,7 @@ impl<'a> Fitter<'a> {
         reference: &'a [Vector3<f64>],
         weights: Option<&'a [f64]>,
         options: &FitOptions,
+        escape: Escape,
     ) -> PyResult<Self> {
         let closed = FitReference::new(reference, weights, options).map_err(|e| fit_error(&e))?;
         match method {
@@ -195,6 +196,7 @@ impl<'a> Fitter<'a> {
                 reference,
                 options: SqpOptions {
                     fit: *options,
+                    escape,
                     ..SqpOptions::default()
                 },
             }),
@@ -325,6 +327,8 @@ pub(crate) struct FitArgs<'py> {
     pub options: FitOptions,
     /// The estimator.
     pub method: Method,
+    /// `method="paper"`: whether the SQP searches for the global minimum (`global_search=`).
+    pub escape: Escape,
 }
 
 impl<'py> FitArgs<'py> {
@@ -339,8 +343,18 @@ impl<'py> FitArgs<'py> {
         weights: Option<&Bound<'py, PyAny>>,
         collinearity_tolerance: f64,
         method: &str,
+        global_search: Option<bool>,
     ) -> PyResult<Self> {
         let method = Method::parse(method)?;
+        let escape = match (method, global_search) {
+            (Method::ClosedForm, Some(_)) => {
+                return Err(PyValueError::new_err(
+                    "global_search applies to method=\"paper\" only",
+                ));
+            }
+            (Method::Paper, Some(false)) => Escape::Never,
+            _ => SqpOptions::default().escape,
+        };
         let reference_array = real_array(reference, "reference")?;
         let count = match reference_array.shape() {
             [m, 3] => *m,
@@ -397,6 +411,7 @@ impl<'py> FitArgs<'py> {
                 )?,
             },
             method,
+            escape,
         })
     }
 
@@ -411,6 +426,7 @@ impl<'py> FitArgs<'py> {
                 &self.reference,
                 self.weights.as_ref().map(|w| w.data.as_slice()),
                 &self.options,
+                self.escape,
             )?,
             markers: self.markers.vectors()?,
             m: self.count,
@@ -977,6 +993,12 @@ pub(crate) fn frame_fit_error(n: usize, error: &CoreFitError, batched: bool) -> 
 /// collinearity_tolerance : float, optional
 ///     Markers count as (nearly) collinear when ``sigma2 / sigma1`` of the centred weighted
 ///     reference cloud is below this (default ``DEFAULT_COLLINEARITY_TOLERANCE = 0.01``).
+/// global_search : bool, optional
+///     ``method="paper"`` only. Default True: after converging from the closed form the SQP
+///     descends again from seven candidate starts and keeps the lowest ``J`` (the paper's ``J``
+///     has local minima about half a turn away, and far from the origin the closed form can
+///     lie in one). False: the local minimum reached from the closed form, about 1.4 times
+///     faster.
 ///
 /// Returns
 /// -------
@@ -994,7 +1016,8 @@ pub(crate) fn frame_fit_error(n: usize, error: &CoreFitError, batched: bool) -> 
 /// ShapeError, NonFiniteError, TypeError
 ///     For wrong shapes, infinities (or NaN weights), or a dtype that is not real.
 /// ValueError
-///     For an unknown ``method``, or weights with ``method="paper"``.
+///     For an unknown ``method``, weights with ``method="paper"``, or ``global_search`` with
+///     ``method="closed-form"``.
 ///
 /// Warns
 /// -----
@@ -1019,7 +1042,7 @@ pub(crate) fn frame_fit_error(n: usize, error: &CoreFitError, batched: bool) -> 
 #[pyfunction(name = "fit")]
 #[pyo3(signature = (
     reference, markers, *, method = "closed-form", weights = None,
-    collinearity_tolerance = DEFAULT_COLLINEARITY_TOLERANCE
+    collinearity_tolerance = DEFAULT_COLLINEARITY_TOLERANCE, global_search = None
 ))]
 pub(crate) fn fit_py<'py>(
     py: Python<'py>,
@@ -1028,8 +1051,16 @@ pub(crate) fn fit_py<'py>(
     method: &str,
     weights: Option<&Bound<'py, PyAny>>,
     collinearity_tolerance: f64,
+    global_search: Option<bool>,
 ) -> PyResult<FitReport> {
-    let args = FitArgs::new(reference, markers, weights, collinearity_tolerance, method)?;
+    let args = FitArgs::new(
+        reference,
+        markers,
+        weights,
+        collinearity_tolerance,
+        method,
+        global_search,
+    )?;
     let job = args.job()?;
     let (count, batched) = (job.count, job.batched);
     let arrays = FitArrays::new(py, count, batched, job.m, args.method == Method::Paper)?;

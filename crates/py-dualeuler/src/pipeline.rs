@@ -163,6 +163,8 @@ fn fit_and_extract_chunks(
 ///     Marker weights (closed form only).
 /// collinearity_tolerance : float, optional
 ///     As for ``fit``.
+/// global_search : bool, optional
+///     As for ``fit`` (``method="paper"`` only).
 /// lock_threshold : float, optional
 ///     As for ``extract``.
 ///
@@ -202,7 +204,7 @@ fn fit_and_extract_chunks(
 #[pyo3(signature = (
     reference, markers, seq = "ZYX", *, method = "closed-form", degrees = false,
     continuous = true, weights = None, collinearity_tolerance = DEFAULT_COLLINEARITY_TOLERANCE,
-    lock_threshold = default_lock_threshold()
+    lock_threshold = default_lock_threshold(), global_search = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn dual_euler_angles_py<'py>(
@@ -216,6 +218,7 @@ pub(crate) fn dual_euler_angles_py<'py>(
     weights: Option<&Bound<'py, PyAny>>,
     collinearity_tolerance: f64,
     lock_threshold: f64,
+    global_search: Option<bool>,
 ) -> PyResult<Extraction> {
     let settings = ExtractSettings::new(
         seq,
@@ -224,7 +227,14 @@ pub(crate) fn dual_euler_angles_py<'py>(
         lock_threshold,
         ORTHOGONALITY_TOLERANCE,
     )?;
-    let args = FitArgs::new(reference, markers, weights, collinearity_tolerance, method)?;
+    let args = FitArgs::new(
+        reference,
+        markers,
+        weights,
+        collinearity_tolerance,
+        method,
+        global_search,
+    )?;
     let job = args.job()?;
     let (count, batched) = (job.count, job.batched);
     let arrays = ExtractionArrays::new(py, count, batched)?;

@@ -187,6 +187,52 @@ def test_paper_method(rng: np.random.Generator) -> None:
     np.testing.assert_allclose(result.angles, expected.angles, atol=1e-12)
 
 
+def paper_objective(reference: Floats, markers: Floats, R: Floats, t: Floats) -> float:
+    """The paper's J (Section 2.2) in numpy: centred vectors V, moments W = c x V, S = [t]x R."""
+    c0, c = reference.mean(axis=0), markers.mean(axis=0)
+    v0, v = reference - c0, markers - c
+    w0, w = np.cross(c0, v0), np.cross(c, v)
+    tx = np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
+    S = tx @ R
+    e1 = v - v0 @ R.T
+    e2 = w - w0 @ R.T - v0 @ S.T
+    return float(((e1**2).sum() + (e2**2).sum()) / len(reference))
+
+
+def test_paper_global_search(rng: np.random.Generator) -> None:
+    # clusters 1 m from the origin, where J's moment terms make local minima likely: the global
+    # search never ends higher than the local descent from the closed form (J in numpy), and
+    # on some of these frames it ends lower
+    reference = rng.uniform(-30, 30, size=(40, 4, 3)) + np.array([1000.0, 200.0, -300.0])
+    R, t = random_rotations(rng, 40), rng.uniform(-100, 100, size=(40, 3))
+    noisy = np.einsum("nij,nmj->nmi", R, reference) + t[:, None, :]
+    noisy += rng.normal(scale=2.0, size=noisy.shape)
+    lower = 0
+    for n in range(40):
+        best = dualeuler.fit(reference[n], noisy[n], method="paper")
+        local = dualeuler.fit(reference[n], noisy[n], method="paper", global_search=False)
+        j_best = paper_objective(reference[n], noisy[n], best.rotation, best.translation)
+        j_local = paper_objective(reference[n], noisy[n], local.rotation, local.translation)
+        assert j_best <= j_local * (1 + 1e-9), n
+        lower += j_best < j_local * (1 - 1e-9)
+    assert lower > 0
+    # noise-free: both are the motion
+    exact = moved(REFERENCE, R[:5], t[:5])
+    for flag in (True, False):
+        fit = dualeuler.fit(REFERENCE, exact, method="paper", global_search=flag)
+        np.testing.assert_allclose(fit.rotation, R[:5], atol=1e-9)
+        np.testing.assert_allclose(fit.translation, t[:5], atol=1e-9)
+        result = dualeuler.dual_euler_angles(
+            REFERENCE, exact, method="paper", continuous=False, global_search=flag
+        )
+        expected = dualeuler.extract("ZYX", R[:5], t[:5])
+        np.testing.assert_allclose(result.angles, expected.angles, atol=1e-9)
+    with pytest.raises(ValueError, match='global_search applies to method="paper" only'):
+        dualeuler.fit(REFERENCE, exact, global_search=False)
+    with pytest.raises(ValueError, match='global_search applies to method="paper" only'):
+        dualeuler.dual_euler_angles(REFERENCE, exact, global_search=True)
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     n=st.one_of(st.none(), st.integers(1, 6)),

@@ -178,6 +178,7 @@ def fit(
     method: _Method = "closed-form",
     weights: _ArrayLike | None = None,
     collinearity_tolerance: float = ...,
+    global_search: bool | None = None,
 ) -> FitReport: ...
 def dual_euler_angles(
     reference: _ArrayLike,
@@ -190,6 +191,7 @@ def dual_euler_angles(
     weights: _ArrayLike | None = None,
     collinearity_tolerance: float = ...,
     lock_threshold: float = ...,
+    global_search: bool | None = None,
 ) -> Extraction: ...
 
 _Format = Literal[
