@@ -7,7 +7,7 @@ use std::hint::black_box;
 mod support;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dualeuler::core::{
+use dualeuler_core::{
     DualMatrix3, ExtractOptions, Sequence, compose, compose_matrix, extract, extract_angles,
     extract_batch, extract_each,
 };

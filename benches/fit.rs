@@ -14,11 +14,11 @@ use std::time::Duration;
 mod support;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dualeuler::core::{
+use dualeuler::sqp::{Escape, SqpOptions, fit_paper};
+use dualeuler_core::{
     BatchOutput, ExtractOptions, FitOptions, FitReference, FrameStatus, Sequence, extract,
     extract_each,
 };
-use dualeuler::sqp::{Escape, SqpOptions, fit_paper};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use support::SplitMix;
 

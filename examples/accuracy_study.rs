@@ -16,8 +16,8 @@
 //!
 //! Prints a Markdown table (the one in `docs/accuracy.md`).
 
-use dualeuler::core::{FitOptions, fit_frame};
 use dualeuler::sqp::{SqpOptions, fit_paper};
+use dualeuler_core::{FitOptions, fit_frame};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 #[path = "../tests/support/mod.rs"]

@@ -5,14 +5,14 @@
 #     Flock of Birds emulator (noise after the manual's specification, seed 1) over a
 #     pseudo-terminal through the real serial path, fitted with the closed form and the paper's
 #     SQP estimator, beside the paper's values;
-#  2. the ankle study of Sections 3.2-4 from the bundled captures (data/ankle/): Fig. 5 and
+#  2. the ankle study of Sections 3.2-4 from the bundled captures (crates/dualeuler-studies/data/ankle/): Fig. 5 and
 #     Fig. 6 as PNG (matplotlib, from the project's venv) and the CSV, in out/ankle/.
 # Arguments replace the default commands, e.g. `scripts/run.sh demo` or
 # `scripts/run.sh gimbal --noise none`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --quiet --release --bin dualeuler
-run() { cargo run --quiet --release --bin dualeuler -- "$@"; }
+cargo build --quiet --release -p dualeuler-cli --bin dualeuler
+run() { cargo run --quiet --release -p dualeuler-cli --bin dualeuler -- "$@"; }
 if [ "$#" -gt 0 ]; then
     run "$@"
 else

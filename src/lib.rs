@@ -1,24 +1,19 @@
 //! # dualeuler
 //!
-//! Dual Euler angles (Ying & Kim, J. Biomechanics 35 (2002) 1647–1657) as a system: the
-//! std-level parts on top of the no_std [`dualeuler_core`] — the paper's SQP fitter, smoothing,
-//! the measurement pipeline and the `dualeuler` command.
+//! Dual Euler angles (Ying & Kim, J. Biomechanics 35 (2002) 1647–1657) for joint kinematics:
+//! the std-level library on top of the no_std [`dualeuler_core`] — the paper's SQP estimator
+//! ([`sqp`]), smoothing ([`smooth`]), pivot calibration ([`pivot`]), anatomical frames
+//! ([`anatomy`]) and marker trials ([`markers`]). The `dualeuler` command is the
+//! `dualeuler-cli` crate; the paper's two studies are `dualeuler-studies`.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
-
-pub mod cli;
-pub mod demo;
-pub mod gimbal;
 
 /// The README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
-pub use dualeuler_core as core;
 pub mod anatomy;
-pub mod ankle;
-pub mod figures;
 pub mod markers;
 pub mod pivot;
 pub mod smooth;
@@ -30,6 +25,6 @@ mod tests {
     /// without default features, and results cannot tell the vector code from the baseline.
     #[test]
     fn simd_feature_reaches_the_core() {
-        assert_eq!(crate::core::SIMD, cfg!(feature = "simd"));
+        assert_eq!(dualeuler_core::SIMD, cfg!(feature = "simd"));
     }
 }

@@ -443,7 +443,7 @@ mod properties {
 /// translations, and single-axis clinical motions come out with the documented signs.
 #[test]
 fn dual_euler_angles_of_mirrored_motions() {
-    use dualeuler::core::{DualMatrix3, ExtractOptions, Sequence, extract};
+    use dualeuler_core::{DualMatrix3, ExtractOptions, Sequence, extract};
     let zyx: Sequence = "ZYX".parse().unwrap();
     let angles_of = |rel: &Isometry3<f64>| {
         let m = DualMatrix3::from_rotation_translation(

@@ -460,38 +460,3 @@ fn vicon_plug_in_gait_c3d_matches_ezc3d() {
         }
     }
 }
-
-#[test]
-fn angles_command_writes_the_table() {
-    use clap::Parser;
-    let out = std::env::temp_dir().join(format!("dualeuler-angles-{}.csv", std::process::id()));
-    let file = fixture("tiny.trc");
-    let cli = dualeuler::cli::Cli::parse_from([
-        "dualeuler",
-        "angles",
-        file.to_str().unwrap(),
-        "--shank",
-        "MM,LM,HF,TT",
-        "--foot",
-        "FT1,FT2,FT3,FT4",
-        "--landmarks",
-        "MM,LM,HF,TT",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    dualeuler::cli::run(cli).unwrap();
-    let text = std::fs::read_to_string(&out).unwrap();
-    assert_eq!(text, tiny_motion(&load(&file)).to_csv());
-    std::fs::remove_file(out).unwrap();
-    let bad = dualeuler::cli::Cli::parse_from([
-        "dualeuler",
-        "angles",
-        file.to_str().unwrap(),
-        "--shank",
-        "MM,LM,XX",
-        "--foot",
-        "FT1,FT2,FT3",
-    ]);
-    let e = dualeuler::cli::run(bad).unwrap_err();
-    assert_eq!(e.exit_code(), 2, "{e}");
-}

@@ -45,7 +45,7 @@
 //! # Examples
 //!
 //! ```
-//! use dualeuler::ankle::{run_study, AnkleOptions, StudyData};
+//! use dualeuler_studies::ankle::{run_study, AnkleOptions, StudyData};
 //!
 //! let study = run_study(&StudyData::embedded()?, &AnkleOptions::default())?;
 //! assert_eq!(study.trials.len(), 3);
@@ -55,7 +55,7 @@
 //!     assert!(z.iter().cloned().fold(f64::MIN, f64::max) > 10.0);
 //!     assert!(z.iter().cloned().fold(f64::MAX, f64::min) < -20.0);
 //! }
-//! # Ok::<(), dualeuler::ankle::AnkleError>(())
+//! # Ok::<(), dualeuler_studies::ankle::AnkleError>(())
 //! ```
 
 use std::path::Path;
@@ -73,10 +73,10 @@ use nalgebra::{
     Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector4,
 };
 
-use crate::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_frame};
-use crate::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
-use crate::smooth::{SmoothError, SplineOptions, smooth_trajectory};
-use crate::sqp::{SqpOptions, fit_paper};
+use dualeuler::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_frame};
+use dualeuler::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
+use dualeuler::smooth::{SmoothError, SplineOptions, smooth_trajectory};
+use dualeuler::sqp::{SqpOptions, fit_paper};
 
 /// The measurement rate of the emulated Flock, Hz (the paper's 103 Hz).
 pub const RATE_HZ: f64 = 103.3;
@@ -987,7 +987,7 @@ pub fn calibrate(
 pub enum FitMethod {
     /// The closed form (default).
     ClosedForm,
-    /// The paper's SQP estimator ([`crate::sqp::fit_paper`]), started from the closed form.
+    /// The paper's SQP estimator ([`dualeuler::sqp::fit_paper`]), started from the closed form.
     Paper(SqpOptions),
 }
 
@@ -1025,7 +1025,7 @@ pub struct AngleRow {
     /// inversion (+) / eversion, external (+) / internal rotation.
     pub angles_deg: [f64; 3],
     /// Translations along z, y′, x″ in mm: lateral shift, anterior drawer, distraction (right
-    /// leg; the left leg's are the opposites, see [`crate::anatomy`]).
+    /// leg; the left leg's are the opposites, see [`dualeuler::anatomy`]).
     pub displacements_mm: [f64; 3],
     /// RMS residual of the marker fit, mm.
     pub fit_rms_mm: f64,

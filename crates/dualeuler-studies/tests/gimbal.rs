@@ -4,11 +4,11 @@
 
 use std::f64::consts::TAU;
 
-use dualeuler::gimbal::{
-    self, ANGLES_DEG, Estimator, Gimbal, GimbalMotion, PAPER_TABLE_1, Protocol, Step, StepResult,
-};
 use dualeuler::sqp::SqpOptions;
 use dualeuler_core::{DualMatrix3, ExtractOptions, Sequence, compose, extract};
+use dualeuler_studies::gimbal::{
+    self, ANGLES_DEG, Estimator, Gimbal, GimbalMotion, PAPER_TABLE_1, Protocol, Step, StepResult,
+};
 use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, PtyEmulator, VirtualPort};
 use fob_driver::{Flock, Options, Transport};
 use nalgebra::{Isometry3, Vector3};

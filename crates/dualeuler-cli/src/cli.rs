@@ -2,7 +2,7 @@
 //!
 //! The command-line program is the only place besides the driver and Python that does I/O
 //! (style guide §5): it spawns the emulator, opens ports, draws progress bars, reads and writes
-//! files, and prints; the computations are the library's ([`crate::gimbal`], [`crate::demo`]).
+//! files, and prints; the computations are the library's ([`dualeuler_studies::gimbal`], [`crate::demo`]).
 //! `main` parses the arguments, calls [`run`] and maps a [`CliError`] to its exit code.
 
 use std::io::{BufRead, IsTerminal, Write};
@@ -17,12 +17,15 @@ use fob_driver::emulator::{
 use fob_driver::{Flock, Options, RecordFormat, Replay, Serial, TimedRecord, Transport};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::gimbal::{
+use dualeuler::markers;
+use dualeuler::sqp::SqpOptions;
+use dualeuler_studies::ankle;
+use dualeuler_studies::gimbal::{
     self, Acquisition, ErrorTable, Estimator, Gimbal, GimbalError, GimbalMotion, Protocol,
     Reference, Step, StepResult, StepSelector,
 };
-use crate::sqp::SqpOptions;
-use crate::{ankle, figures, markers};
+
+use crate::figures;
 
 /// The conventions, printed by `dualeuler --help`.
 pub const CONVENTIONS: &str = "\
@@ -131,7 +134,7 @@ pub struct GimbalArgs {
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub records_per_step: u32,
     /// Records dropped at the start of each step's stream (the reading settles; see
-    /// `dualeuler::gimbal::acquire`).
+    /// `dualeuler_studies::gimbal::acquire`).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=1000))]
     pub settle_records: u32,
     /// Records kept at the initial position.
@@ -841,7 +844,7 @@ fn run_ankle(args: &AnkleArgs) -> Result<(), CliError> {
             MethodArg::ClosedForm => ankle::FitMethod::ClosedForm,
             MethodArg::Paper => ankle::FitMethod::Paper(SqpOptions::default()),
         },
-        smoothing: (!args.no_smoothing).then(crate::smooth::SplineOptions::default),
+        smoothing: (!args.no_smoothing).then(dualeuler::smooth::SplineOptions::default),
         ..ankle::AnkleOptions::default()
     };
     let result = ankle::run_study(&data, &options)?;
@@ -905,8 +908,8 @@ fn run_angles(args: &AnglesArgs) -> Result<(), CliError> {
         markers::SegmentFrame::Landmarks {
             labels,
             side: match args.side {
-                SideArg::Right => crate::anatomy::Side::Right,
-                SideArg::Left => crate::anatomy::Side::Left,
+                SideArg::Right => dualeuler::anatomy::Side::Right,
+                SideArg::Left => dualeuler::anatomy::Side::Left,
             },
         }
     } else if !args.axes.is_empty() {

@@ -20,7 +20,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::ankle::StudyResult;
+use dualeuler_studies::ankle::StudyResult;
 
 /// The plotting script (`src/figures.py`).
 pub const PLOT_SCRIPT: &str = include_str!("figures.py");

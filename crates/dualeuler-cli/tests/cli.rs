@@ -5,6 +5,15 @@ use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
+use dualeuler::anatomy::Side;
+use dualeuler::markers::{MarkerTrial, RelativeOptions, SegmentFrame, foot_relative_to_shank};
+use dualeuler_core::FitOptions;
+
+/// The repository's root (the fixtures of the root package's tests live there).
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
 fn dualeuler(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_dualeuler"))
         .args(args)
@@ -259,4 +268,52 @@ fn gimbal_on_the_virtual_clock_is_reproducible() {
     // and with the real serial path excluded, --port and --virtual-clock conflict
     let out = dualeuler(&["gimbal", "--virtual-clock", "--port", "/dev/ttyS0"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+/// The `angles` command writes the library's table for the tiny fixture (the library's own
+/// tests check that table against the scripted truth); a cluster of two markers exits with 2.
+fn angles_command_writes_the_table() {
+    use clap::Parser;
+    let out = std::env::temp_dir().join(format!("dualeuler-angles-{}.csv", std::process::id()));
+    let file = root().join("tests/data/markers/tiny.trc");
+    let cli = dualeuler_cli::cli::Cli::parse_from([
+        "dualeuler",
+        "angles",
+        file.to_str().unwrap(),
+        "--shank",
+        "MM,LM,HF,TT",
+        "--foot",
+        "FT1,FT2,FT3,FT4",
+        "--landmarks",
+        "MM,LM,HF,TT",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    dualeuler_cli::cli::run(cli).unwrap();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let trial = MarkerTrial::load(&file, None).unwrap();
+    let options = RelativeOptions {
+        reference_frame: None,
+        frame: SegmentFrame::Landmarks {
+            labels: ["MM", "LM", "HF", "TT"].map(String::from),
+            side: Side::Right,
+        },
+        fit: FitOptions::default(),
+    };
+    let labels = ["MM", "LM", "HF", "TT", "FT1", "FT2", "FT3", "FT4"];
+    let expected = foot_relative_to_shank(&trial, &labels[..4], &labels[4..], &options).unwrap();
+    assert_eq!(text, expected.to_csv());
+    std::fs::remove_file(out).unwrap();
+    let bad = dualeuler_cli::cli::Cli::parse_from([
+        "dualeuler",
+        "angles",
+        file.to_str().unwrap(),
+        "--shank",
+        "MM,LM,XX",
+        "--foot",
+        "FT1,FT2,FT3",
+    ]);
+    let e = dualeuler_cli::cli::run(bad).unwrap_err();
+    assert_eq!(e.exit_code(), 2, "{e}");
 }

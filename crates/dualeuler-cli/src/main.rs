@@ -1,11 +1,11 @@
-//! The `dualeuler` command: parses the arguments, runs the command ([`dualeuler::cli::run`]) and
+//! The `dualeuler` command: parses the arguments, runs the command ([`dualeuler_cli::cli::run`]) and
 //! turns an error into a message and an exit code.
 
 use std::error::Error as _;
 use std::process::ExitCode;
 
 use clap::Parser;
-use dualeuler::cli::{Cli, run};
+use dualeuler_cli::cli::{Cli, run};
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {

@@ -1,6 +1,6 @@
 //! The README's main command: the sample motion in all 24 conventions.
 
-use dualeuler::demo::{SAMPLE_ZYX, sample_motion_table};
+use dualeuler_cli::demo::{SAMPLE_ZYX, sample_motion_table};
 
 #[test]
 fn table_lists_every_convention_and_recovers_the_sample() {

@@ -76,7 +76,7 @@ use fob_driver::emulator::{MotionSource, Pose};
 use fob_driver::{Flock, Record, RecordFormat, Transport};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
-use crate::sqp::{SqpError, SqpOptions, fit_paper};
+use dualeuler::sqp::{SqpError, SqpOptions, fit_paper};
 
 /// Thread pitch of every gimbal axis: 1.2 mm per turn (Section 3.1).
 pub const PITCH_MM: f64 = 1.2;
@@ -108,7 +108,7 @@ impl Step {
     ///
     /// # Examples
     /// ```
-    /// use dualeuler::gimbal::Step;
+    /// use dualeuler_studies::gimbal::Step;
     /// let s = Step { turns: 2, angles: [0.0, std::f64::consts::PI, 0.0] };
     /// let (_, d) = s.prescribed();
     /// assert!((d[0] - 2.4).abs() < 1e-12 && (d[1] - 3.0).abs() < 1e-12);
@@ -141,7 +141,7 @@ pub enum Protocol {
 ///
 /// # Examples
 /// ```
-/// use dualeuler::gimbal::{protocol, Protocol};
+/// use dualeuler_studies::gimbal::{protocol, Protocol};
 /// assert_eq!(protocol(Protocol::Together).len(), 119);
 /// assert_eq!(protocol(Protocol::EachFrame).len(), 357);
 /// ```
@@ -525,7 +525,7 @@ pub fn acquire<T: Transport>(
 pub enum Estimator {
     /// The closed-form least-squares fit ([`dualeuler_core::fit_frame`]).
     ClosedForm,
-    /// The paper's SQP estimator ([`crate::sqp::fit_paper`]).
+    /// The paper's SQP estimator ([`dualeuler::sqp::fit_paper`]).
     Paper,
 }
 
@@ -730,7 +730,7 @@ impl MeanSd {
     ///
     /// # Examples
     /// ```
-    /// use dualeuler::gimbal::MeanSd;
+    /// use dualeuler_studies::gimbal::MeanSd;
     /// let s = MeanSd::of([1.0, 2.0, 3.0]);
     /// assert_eq!((s.mean, s.sd, s.max), (2.0, 1.0, 3.0));
     /// ```
