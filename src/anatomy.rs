@@ -105,6 +105,15 @@ pub enum Side {
     Left,
 }
 
+impl fmt::Display for Side {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Right => "right",
+            Self::Left => "left",
+        })
+    }
+}
+
 /// One of the four shank landmarks of Section 3.2.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Landmark {
@@ -154,14 +163,16 @@ impl ShankLandmarks {
 }
 
 /// Why an anatomical frame or a marker transform was refused.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum AnatomyError {
     /// A landmark has a NaN or infinite coordinate.
+    #[error("{landmark} is not finite")]
     NonFiniteLandmark {
         /// Which one.
         landmark: Landmark,
     },
     /// Two landmarks closer than [`COINCIDENCE_TOLERANCE_MM`].
+    #[error("{first} and {second} coincide")]
     Coincident {
         /// The first of the pair.
         first: Landmark,
@@ -169,27 +180,33 @@ pub enum AnatomyError {
         second: Landmark,
     },
     /// MM, LM and HF (nearly) collinear: no quasi-frontal plane.
+    #[error("malleoli and head of fibula are collinear: no quasi-frontal plane")]
     MalleoliAndFibulaCollinear,
     /// TT (nearly) on the normal of the frontal plane through the origin: no quasi-sagittal
     /// plane.
+    #[error("tibial tuberosity lies on the frontal-plane normal: no quasi-sagittal plane")]
     TuberosityOnFrontalNormal,
     /// The landmarks' handedness contradicts the side given (TT behind the frontal plane as
     /// oriented for that side): swapped malleoli or the wrong leg.
+    #[error("landmarks do not form a {given} leg (malleoli swapped or wrong side?)")]
     SideMismatch {
         /// The side given.
         given: Side,
     },
     /// A sensor pose contains NaN or infinity.
+    #[error("sensor pose {frame} is not finite")]
     NonFinitePose {
         /// Frame index (0 for a single pose).
         frame: usize,
     },
     /// A marker position contains NaN or infinity.
+    #[error("marker {marker} is not finite")]
     NonFiniteMarker {
         /// Marker index.
         marker: usize,
     },
     /// Shank and foot pose sequences differ in length.
+    #[error("{shank} shank-sensor poses but {foot} foot-sensor poses")]
     FrameCountMismatch {
         /// Shank-sensor poses.
         shank: usize,
@@ -197,38 +214,6 @@ pub enum AnatomyError {
         foot: usize,
     },
 }
-
-impl fmt::Display for AnatomyError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::NonFiniteLandmark { landmark } => write!(f, "{landmark} is not finite"),
-            Self::Coincident { first, second } => {
-                write!(f, "{first} and {second} coincide")
-            }
-            Self::MalleoliAndFibulaCollinear => {
-                f.write_str("malleoli and head of fibula are collinear: no quasi-frontal plane")
-            }
-            Self::TuberosityOnFrontalNormal => f.write_str(
-                "tibial tuberosity lies on the frontal-plane normal: no quasi-sagittal plane",
-            ),
-            Self::SideMismatch { given } => write!(
-                f,
-                "landmarks do not form a {} leg (malleoli swapped or wrong side?)",
-                match given {
-                    Side::Right => "right",
-                    Side::Left => "left",
-                }
-            ),
-            Self::NonFinitePose { frame } => write!(f, "sensor pose {frame} is not finite"),
-            Self::NonFiniteMarker { marker } => write!(f, "marker {marker} is not finite"),
-            Self::FrameCountMismatch { shank, foot } => {
-                write!(f, "{shank} shank-sensor poses but {foot} foot-sensor poses")
-            }
-        }
-    }
-}
-
-impl std::error::Error for AnatomyError {}
 
 /// The shank anatomical frame of Section 3.3 as a pose in the landmarks' frame: the rotation's
 /// columns are the `X`, `Y`, `Z` axes, the translation is the origin. Axis directions per leg

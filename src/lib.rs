@@ -2,7 +2,7 @@
 //!
 //! Dual Euler angles (Ying & Kim, J. Biomechanics 35 (2002) 1647–1657) for joint kinematics:
 //! the std-level library on top of the no_std [`dualeuler_core`] — the paper's SQP estimator
-//! ([`sqp`]), smoothing ([`smooth`]), pivot calibration ([`pivot`]), anatomical frames
+//! ([`sqp`]), smoothing ([`spline`], [`butterworth`]), pivot calibration ([`pivot`]), anatomical frames
 //! ([`anatomy`]) and marker trials ([`markers`]). The `dualeuler` command is the
 //! `dualeuler-cli` crate; the paper's two studies are `dualeuler-studies`.
 #![forbid(unsafe_code)]
@@ -14,9 +14,10 @@
 pub struct ReadmeDoctests;
 
 pub mod anatomy;
+pub mod butterworth;
 pub mod markers;
 pub mod pivot;
-pub mod smooth;
+pub mod spline;
 pub mod sqp;
 
 #[cfg(test)]

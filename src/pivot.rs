@@ -54,8 +54,6 @@
 //! # Ok::<(), dualeuler::pivot::PivotError>(())
 //! ```
 
-use std::fmt;
-
 use faer::Mat;
 use faer::linalg::solvers::SolveLstsq;
 use nalgebra::{Isometry3, Matrix3, Point3, SymmetricEigen, Vector3};
@@ -90,9 +88,10 @@ impl Default for PivotOptions {
 }
 
 /// Why a pivot calibration was refused.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum PivotError {
     /// Fewer than [`MIN_PIVOT_POSES`] poses.
+    #[error("pivot calibration needs {needed} poses, got {got}")]
     TooFewPoses {
         /// Poses required.
         needed: usize,
@@ -100,16 +99,21 @@ pub enum PivotError {
         got: usize,
     },
     /// A pose contains NaN or infinity.
+    #[error("pose {index} is not finite")]
     NonFinitePose {
         /// Index of the offending pose.
         index: usize,
     },
     /// [`PivotOptions::min_excitation`] is negative or not finite.
+    #[error("minimum excitation must be finite and >= 0, got {min_excitation}")]
     InvalidThreshold {
         /// The value given.
         min_excitation: f64,
     },
     /// The stylus did not rotate enough, about at least two axes, to determine the offset.
+    #[error(
+        "stylus rotation too small to locate the tip: excitation {excitation:.3e} below {required:.3e}; pivot further, about two axes"
+    )]
     InsufficientRotation {
         /// The excitation of the poses.
         excitation: f64,
@@ -117,31 +121,6 @@ pub enum PivotError {
         required: f64,
     },
 }
-
-impl fmt::Display for PivotError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::TooFewPoses { needed, got } => {
-                write!(f, "pivot calibration needs {needed} poses, got {got}")
-            }
-            Self::NonFinitePose { index } => write!(f, "pose {index} is not finite"),
-            Self::InvalidThreshold { min_excitation } => write!(
-                f,
-                "minimum excitation must be finite and >= 0, got {min_excitation}"
-            ),
-            Self::InsufficientRotation {
-                excitation,
-                required,
-            } => write!(
-                f,
-                "stylus rotation too small to locate the tip: excitation {excitation:.3e} \
-                 below {required:.3e}; pivot further, about two axes"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for PivotError {}
 
 /// Result of [`pivot_calibration`].
 #[derive(Debug, Clone, PartialEq)]

@@ -1,4 +1,4 @@
-//! `dualeuler::smooth` against independent references: scipy golden files written by
+//! `dualeuler::spline` and `dualeuler::butterworth` against independent references: scipy golden files written by
 //! `tools/golden_smooth.py` (scipy 1.17: `signal.butter`, `filtfilt`, `sosfiltfilt`,
 //! `sosfreqz`, `interpolate.make_smoothing_spline`, and a GCV curve whose hat-matrix trace is
 //! computed by brute force, n fits on unit vectors), closed-form Butterworth magnitudes and
@@ -13,9 +13,9 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use approx::assert_relative_eq;
-use dualeuler::smooth::{
-    Butterworth, Cutoff, FilterError, GapPolicy, SmoothError, Smoothing, SplineOptions,
-    smooth_trajectory, smoothing_spline,
+use dualeuler::butterworth::{Butterworth, Cutoff, FilterError};
+use dualeuler::spline::{
+    GapPolicy, SmoothError, Smoothing, SplineOptions, smooth_trajectory, smoothing_spline,
 };
 use nalgebra::Vector3;
 

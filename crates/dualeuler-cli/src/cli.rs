@@ -844,7 +844,7 @@ fn run_ankle(args: &AnkleArgs) -> Result<(), CliError> {
             MethodArg::ClosedForm => ankle::FitMethod::ClosedForm,
             MethodArg::Paper => ankle::FitMethod::Paper(SqpOptions::default()),
         },
-        smoothing: (!args.no_smoothing).then(dualeuler::smooth::SplineOptions::default),
+        smoothing: (!args.no_smoothing).then(dualeuler::spline::SplineOptions::default),
         ..ankle::AnkleOptions::default()
     };
     let result = ankle::run_study(&data, &options)?;

@@ -75,7 +75,7 @@ use nalgebra::{
 
 use dualeuler::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_frame};
 use dualeuler::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
-use dualeuler::smooth::{SmoothError, SplineOptions, smooth_trajectory};
+use dualeuler::spline::{SmoothError, SplineOptions, smooth_trajectory};
 use dualeuler::sqp::{SqpOptions, fit_paper};
 
 /// The measurement rate of the emulated Flock, Hz (the paper's 103 Hz).

@@ -1,12 +1,13 @@
-//! Smoothing of marker trajectories before the fit (paper Section 3.3, `conventions.md` §8).
+//! The cubic smoothing spline with GCV, for marker trajectories before the fit (paper Section
+//! 3.3, `conventions.md` §8).
 //!
 //! Ying & Kim filtered every coordinate "using dynamic programming and generalized
 //! cross-validation" (Dohrmann et al. 1988) before fitting the dual transformation matrix.
 //! Dohrmann's dynamic programme minimises a discrete roughness penalty; its continuous
 //! counterpart, and the method of Woltring's GCVSPL package that biomechanics adopted, is the
 //! cubic smoothing spline with the smoothing level chosen by generalised cross-validation
-//! (GCV). This module provides that, plus the zero-lag Butterworth low-pass most laboratories
-//! use instead.
+//! (GCV). This module provides that; [`crate::butterworth`] the zero-lag low-pass most
+//! laboratories use instead.
 //!
 //! # Smoothing spline
 //!
@@ -46,27 +47,10 @@
 //! extrapolate linearly, which is not data), as are gaps longer than the policy's limit. Under
 //! [`GapPolicy::Reject`] any NaN is an error. Infinite ordinates are always an error.
 //!
-//! # Zero-lag Butterworth
-//!
-//! [`Butterworth`] designs an order-`n` digital low-pass by the bilinear transform with
-//! prewarping (the analogue cut-off is `tan(π f_c / f_s)` in units of `2 f_s`) and stores it as
-//! second-order sections. [`Butterworth::filtfilt`] runs it forward and backward exactly as
-//! `scipy.signal.sosfiltfilt` / `filtfilt` do by default: odd extension by `3 (n + 1)` samples
-//! at each end and steady-state initial conditions scaled by the first sample of each pass.
-//!
-//! The double pass squares the magnitude response, `|H|² = 1 / (1 + (Ω/Ω_c)^{2n})` in the
-//! warped frequency `Ω = tan(π f / f_s)`, so at the single-pass cut-off the zero-lag output is
-//! at −6 dB, not −3 dB. [`Cutoff`] makes the caller say which is meant:
-//! [`Cutoff::SinglePass`] is the −3 dB point of one pass (scipy's `Wn`; the zero-lag output is
-//! at −6 dB there); [`Cutoff::ZeroLag`] is the −3 dB point of the whole forward-backward
-//! filter, reached by designing at the corrected cut-off
-//! `f_d = (f_s/π) · atan( tan(π f/f_s) / C )`, `C = (√2 − 1)^{1/(2n)}` (Winter's correction,
-//! here in its exact prewarped form; `C ≈ 0.802` for `n = 2`).
-//!
 //! # Examples
 //!
 //! ```
-//! use dualeuler::smooth::{smoothing_spline, Smoothing, SplineOptions};
+//! use dualeuler::spline::{smoothing_spline, Smoothing, SplineOptions};
 //!
 //! let x: Vec<f64> = (0..60).map(|i| i as f64).collect();
 //! // a smooth signal plus a deterministic "noise"
@@ -74,13 +58,10 @@
 //! let fit = smoothing_spline(&x, &y, &SplineOptions::default())?;
 //! assert!(fit.effective_dof > 2.0 && fit.effective_dof < 60.0);
 //! assert_eq!(fit.values.len(), 60);
-//! # Ok::<(), dualeuler::smooth::SmoothError>(())
+//! # Ok::<(), dualeuler::spline::SmoothError>(())
 //! ```
 
-use std::f64::consts::PI;
-use std::fmt;
-
-use nalgebra::{Complex, Vector3};
+use nalgebra::Vector3;
 
 // ---------------------------------------------------------------------------------------------
 // Smoothing spline
@@ -90,9 +71,10 @@ use nalgebra::{Complex, Vector3};
 pub const MIN_SPLINE_SAMPLES: usize = 4;
 
 /// Why a smoothing-spline fit was refused.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum SmoothError {
     /// Abscissae and ordinates differ in length.
+    #[error("{x} abscissae but {y} ordinates")]
     LengthMismatch {
         /// Number of abscissae.
         x: usize,
@@ -100,6 +82,7 @@ pub enum SmoothError {
         y: usize,
     },
     /// Fewer present (non-NaN) samples than [`MIN_SPLINE_SAMPLES`].
+    #[error("smoothing spline needs {needed} present samples, got {got}")]
     TooFewSamples {
         /// Samples required.
         needed: usize,
@@ -107,22 +90,28 @@ pub enum SmoothError {
         got: usize,
     },
     /// An abscissa is NaN or infinite.
+    #[error("abscissa {index} is not finite")]
     NonFiniteAbscissa {
         /// Index of the offending abscissa.
         index: usize,
     },
     /// Abscissae are not strictly increasing: `x[index] <= x[index - 1]`.
+    #[error("abscissae must increase strictly, x[{index}] does not")]
     NotIncreasing {
         /// Index of the first abscissa not above its predecessor.
         index: usize,
     },
     /// An ordinate is infinite, or NaN under [`GapPolicy::Reject`].
+    #[error("ordinate {index} is not finite")]
     NonFiniteValue {
         /// Index of the offending ordinate.
         index: usize,
     },
     /// Missing samples at the start or end of the record, which a spline cannot fill without
     /// extrapolating.
+    #[error(
+        "{len} missing samples from index {start} touch the end of the record (cannot be filled without extrapolation)"
+    )]
     GapAtEdge {
         /// Index of the first missing sample of the gap.
         start: usize,
@@ -130,6 +119,7 @@ pub enum SmoothError {
         len: usize,
     },
     /// An interior gap longer than [`GapPolicy::Interpolate`]'s `max_gap`.
+    #[error("gap of {len} missing samples from index {start} exceeds the limit of {max}")]
     GapTooLong {
         /// Index of the first missing sample of the gap.
         start: usize,
@@ -139,11 +129,13 @@ pub enum SmoothError {
         max: usize,
     },
     /// A user-given `λ` that is negative, NaN or infinite.
+    #[error("smoothing parameter must be finite and >= 0, got {lambda}")]
     InvalidLambda {
         /// The value given.
         lambda: f64,
     },
     /// A target effective number of degrees of freedom outside `(2, n]`.
+    #[error("effective degrees of freedom must lie in (2, {n}] for {n} samples, got {dof}")]
     InvalidDof {
         /// The value given.
         dof: f64,
@@ -151,48 +143,6 @@ pub enum SmoothError {
         n: usize,
     },
 }
-
-impl fmt::Display for SmoothError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::LengthMismatch { x, y } => {
-                write!(f, "{x} abscissae but {y} ordinates")
-            }
-            Self::TooFewSamples { needed, got } => {
-                write!(
-                    f,
-                    "smoothing spline needs {needed} present samples, got {got}"
-                )
-            }
-            Self::NonFiniteAbscissa { index } => write!(f, "abscissa {index} is not finite"),
-            Self::NotIncreasing { index } => {
-                write!(f, "abscissae must increase strictly, x[{index}] does not")
-            }
-            Self::NonFiniteValue { index } => write!(f, "ordinate {index} is not finite"),
-            Self::GapAtEdge { start, len } => write!(
-                f,
-                "{len} missing samples from index {start} touch the end of the record \
-                 (cannot be filled without extrapolation)"
-            ),
-            Self::GapTooLong { start, len, max } => write!(
-                f,
-                "gap of {len} missing samples from index {start} exceeds the limit of {max}"
-            ),
-            Self::InvalidLambda { lambda } => {
-                write!(
-                    f,
-                    "smoothing parameter must be finite and >= 0, got {lambda}"
-                )
-            }
-            Self::InvalidDof { dof, n } => write!(
-                f,
-                "effective degrees of freedom must lie in (2, {n}] for {n} samples, got {dof}"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for SmoothError {}
 
 /// How the smoothing level of [`smoothing_spline`] is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -258,7 +208,7 @@ impl NaturalCubicSpline {
     /// # Examples
     ///
     /// ```
-    /// use dualeuler::smooth::{smoothing_spline, SplineOptions};
+    /// use dualeuler::spline::{smoothing_spline, SplineOptions};
     ///
     /// let x = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
     /// let y = [0.0, 1.0, f64::NAN, 2.5, 2.0, 3.0];
@@ -267,7 +217,7 @@ impl NaturalCubicSpline {
     /// assert_eq!(fit.spline.values().len(), 5);
     /// let g2 = fit.spline.second_derivatives();
     /// assert_eq!((g2[0], g2[4]), (0.0, 0.0)); // natural ends
-    /// # Ok::<(), dualeuler::smooth::SmoothError>(())
+    /// # Ok::<(), dualeuler::spline::SmoothError>(())
     /// ```
     #[must_use]
     pub fn knots(&self) -> &[f64] {
@@ -293,7 +243,7 @@ impl NaturalCubicSpline {
     /// # Examples
     ///
     /// ```
-    /// use dualeuler::smooth::{smoothing_spline, Smoothing, SplineOptions};
+    /// use dualeuler::spline::{smoothing_spline, Smoothing, SplineOptions};
     ///
     /// let x = [0.0, 1.0, 2.0, 3.0, 4.0];
     /// let y = [0.0, 1.0, 4.0, 9.0, 16.0];
@@ -301,7 +251,7 @@ impl NaturalCubicSpline {
     /// let fit = smoothing_spline(&x, &y, &opts)?;
     /// // lambda = 0 interpolates the data
     /// assert!((fit.spline.evaluate(2.0) - 4.0).abs() < 1e-12);
-    /// # Ok::<(), dualeuler::smooth::SmoothError>(())
+    /// # Ok::<(), dualeuler::spline::SmoothError>(())
     /// ```
     #[must_use]
     pub fn evaluate(&self, t: f64) -> f64 {
@@ -359,13 +309,13 @@ impl SplineFit {
     /// # Examples
     ///
     /// ```
-    /// use dualeuler::smooth::{smoothing_spline, SplineOptions};
+    /// use dualeuler::spline::{smoothing_spline, SplineOptions};
     ///
     /// let x: Vec<f64> = (0..80).map(f64::from).collect();
     /// let y: Vec<f64> = x.iter().map(|&t| (t / 10.0).sin() + 0.1 * (t * 1.7).sin()).collect();
     /// let fit = smoothing_spline(&x, &y, &SplineOptions::default())?;
     /// assert!(fit.noise_variance().unwrap() > 0.0);
-    /// # Ok::<(), dualeuler::smooth::SmoothError>(())
+    /// # Ok::<(), dualeuler::spline::SmoothError>(())
     /// ```
     #[must_use]
     pub fn noise_variance(&self) -> Option<f64> {
@@ -771,7 +721,7 @@ fn present_samples(
 /// # Examples
 ///
 /// ```
-/// use dualeuler::smooth::{smoothing_spline, GapPolicy, Smoothing, SplineOptions};
+/// use dualeuler::spline::{smoothing_spline, GapPolicy, Smoothing, SplineOptions};
 ///
 /// let x: Vec<f64> = (0..40).map(|i| 0.01 * i as f64).collect(); // 100 Hz
 /// let mut y: Vec<f64> = x.iter().map(|&t| 25.0 * (3.0 * t).sin()).collect(); // mm
@@ -784,7 +734,7 @@ fn present_samples(
 /// assert!((fit.effective_dof - 12.0).abs() < 1e-6);
 /// assert_eq!(fit.filled, vec![17]);
 /// assert!((fit.values[17] - 25.0 * (3.0 * x[17]).sin()).abs() < 1e-2);
-/// # Ok::<(), dualeuler::smooth::SmoothError>(())
+/// # Ok::<(), dualeuler::spline::SmoothError>(())
 /// ```
 pub fn smoothing_spline(
     x: &[f64],
@@ -861,7 +811,7 @@ pub struct TrajectoryFit {
 /// # Examples
 ///
 /// ```
-/// use dualeuler::smooth::{smooth_trajectory, SplineOptions};
+/// use dualeuler::spline::{smooth_trajectory, SplineOptions};
 /// use nalgebra::Vector3;
 ///
 /// let t: Vec<f64> = (0..50).map(|i| i as f64 / 100.0).collect();
@@ -871,7 +821,7 @@ pub struct TrajectoryFit {
 ///     .collect();
 /// let fit = smooth_trajectory(&t, &p, &SplineOptions::default())?;
 /// assert_eq!(fit.points.len(), 50);
-/// # Ok::<(), dualeuler::smooth::SmoothError>(())
+/// # Ok::<(), dualeuler::spline::SmoothError>(())
 /// ```
 pub fn smooth_trajectory(
     x: &[f64],
@@ -887,401 +837,4 @@ pub fn smooth_trajectory(
         .map(|i| Vector3::new(axes[0].values[i], axes[1].values[i], axes[2].values[i]))
         .collect();
     Ok(TrajectoryFit { points, axes })
-}
-
-// ---------------------------------------------------------------------------------------------
-// Butterworth
-// ---------------------------------------------------------------------------------------------
-
-/// Highest Butterworth order accepted.
-pub const MAX_BUTTERWORTH_ORDER: usize = 16;
-
-/// Why a Butterworth design or filtering was refused.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum FilterError {
-    /// Order 0 or above [`MAX_BUTTERWORTH_ORDER`].
-    InvalidOrder {
-        /// The order given.
-        order: usize,
-    },
-    /// Sampling rate not finite and positive.
-    InvalidSampleRate {
-        /// The rate given, Hz.
-        sample_rate_hz: f64,
-    },
-    /// Cut-off not strictly between 0 and the Nyquist frequency.
-    InvalidCutoff {
-        /// The cut-off given, Hz.
-        cutoff_hz: f64,
-        /// Half the sampling rate, Hz.
-        nyquist_hz: f64,
-    },
-    /// Signal not longer than the odd padding (`3 (order + 1)` samples).
-    TooShort {
-        /// Samples required.
-        needed: usize,
-        /// Samples given.
-        got: usize,
-    },
-    /// A sample is NaN or infinite (a recursive filter cannot bridge gaps; fill them first,
-    /// e.g. with [`smoothing_spline`]).
-    NonFinite {
-        /// Index of the offending sample.
-        index: usize,
-    },
-}
-
-impl fmt::Display for FilterError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::InvalidOrder { order } => write!(
-                f,
-                "Butterworth order must be 1..={MAX_BUTTERWORTH_ORDER}, got {order}"
-            ),
-            Self::InvalidSampleRate { sample_rate_hz } => {
-                write!(
-                    f,
-                    "sampling rate must be finite and > 0, got {sample_rate_hz} Hz"
-                )
-            }
-            Self::InvalidCutoff {
-                cutoff_hz,
-                nyquist_hz,
-            } => write!(
-                f,
-                "cut-off must lie strictly between 0 and the Nyquist frequency {nyquist_hz} Hz, \
-                 got {cutoff_hz} Hz"
-            ),
-            Self::TooShort { needed, got } => write!(
-                f,
-                "forward-backward filtering needs at least {needed} samples, got {got}"
-            ),
-            Self::NonFinite { index } => write!(f, "sample {index} is not finite"),
-        }
-    }
-}
-
-impl std::error::Error for FilterError {}
-
-/// Which −3 dB point a cut-off frequency names; see the [module docs](self#zero-lag-butterworth).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Cutoff {
-    /// −3 dB point of a single pass (scipy's `Wn`); the zero-lag output is at −6 dB there.
-    SinglePass(f64),
-    /// −3 dB point of the forward-backward (zero-lag) filter; the single-pass design cut-off is
-    /// raised by the double-pass correction.
-    ZeroLag(f64),
-}
-
-/// One second-order section `(b0 + b1 z⁻¹ + b2 z⁻²) / (1 + a1 z⁻¹ + a2 z⁻²)`; a first-order
-/// section has `b[2] = a[2] = 0`. `a[0]` is always 1.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Biquad {
-    /// Numerator `b0, b1, b2`.
-    pub b: [f64; 3],
-    /// Denominator `1, a1, a2`.
-    pub a: [f64; 3],
-}
-
-impl Biquad {
-    /// Gain at z = 1.
-    fn dc_gain(&self) -> f64 {
-        (self.b[0] + self.b[1] + self.b[2]) / (self.a[0] + self.a[1] + self.a[2])
-    }
-}
-
-/// A digital Butterworth low-pass as second-order sections, each with unit DC gain.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Butterworth {
-    order: usize,
-    sample_rate_hz: f64,
-    design_cutoff_hz: f64,
-    sections: Vec<Biquad>,
-}
-
-impl Butterworth {
-    /// Designs an order-`order` low-pass for data sampled at `sample_rate_hz`, by the bilinear
-    /// transform with prewarping; `cutoff` says which −3 dB point is meant.
-    ///
-    /// # Errors
-    ///
-    /// [`FilterError::InvalidOrder`], [`FilterError::InvalidSampleRate`] or
-    /// [`FilterError::InvalidCutoff`].
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use dualeuler::smooth::{Butterworth, Cutoff};
-    ///
-    /// // 4th order, zero-lag −3 dB at 6 Hz, Flock of Birds at 103 Hz
-    /// let f = Butterworth::low_pass(4, Cutoff::ZeroLag(6.0), 103.0)?;
-    /// assert!((f.zero_lag_gain(6.0) - 0.5f64.sqrt()).abs() < 1e-12);
-    /// assert!(f.design_cutoff_hz() > 6.0);
-    /// # Ok::<(), dualeuler::smooth::FilterError>(())
-    /// ```
-    pub fn low_pass(
-        order: usize,
-        cutoff: Cutoff,
-        sample_rate_hz: f64,
-    ) -> Result<Self, FilterError> {
-        if order == 0 || order > MAX_BUTTERWORTH_ORDER {
-            return Err(FilterError::InvalidOrder { order });
-        }
-        if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-            return Err(FilterError::InvalidSampleRate { sample_rate_hz });
-        }
-        let nyquist_hz = 0.5 * sample_rate_hz;
-        let given = match cutoff {
-            Cutoff::SinglePass(f) | Cutoff::ZeroLag(f) => f,
-        };
-        if !(given > 0.0 && given < nyquist_hz) {
-            return Err(FilterError::InvalidCutoff {
-                cutoff_hz: given,
-                nyquist_hz,
-            });
-        }
-        // prewarped analogue cut-off, in units of 2 f_s
-        let mut warped = (PI * given / sample_rate_hz).tan();
-        if let Cutoff::ZeroLag(_) = cutoff {
-            // |H|² = 1/(1 + (Ω/Ω_c)^{2n}) = 1/√2  ⇔  Ω = Ω_c (√2 − 1)^{1/(2n)}
-            let c = (2f64.sqrt() - 1.0).powf(1.0 / (2.0 * order as f64));
-            warped /= c;
-        }
-        let design_cutoff_hz = sample_rate_hz / PI * warped.atan();
-        let mut sections = Vec::with_capacity(order.div_ceil(2));
-        if order % 2 == 1 {
-            // real analogue pole s = −Ω_c, bilinear z = (1 + s)/(1 − s), zero at z = −1
-            let z = (1.0 - warped) / (1.0 + warped);
-            let g = (1.0 - z) / 2.0;
-            sections.push(Biquad {
-                b: [g, g, 0.0],
-                a: [1.0, -z, 0.0],
-            });
-        }
-        for k in 0..order / 2 {
-            // analogue Butterworth pole pair Ω_c·exp(±iθ), θ = π/2 + π(2k+1)/(2n)
-            let theta = PI / 2.0 + PI * (2 * k + 1) as f64 / (2.0 * order as f64);
-            let s = Complex::new(warped * theta.cos(), warped * theta.sin());
-            let one = Complex::new(1.0, 0.0);
-            let z = (one + s) / (one - s);
-            let a1 = -2.0 * z.re;
-            let a2 = z.norm_sqr();
-            // double zero at z = −1, gain for unit DC response
-            let g = (1.0 + a1 + a2) / 4.0;
-            sections.push(Biquad {
-                b: [g, 2.0 * g, g],
-                a: [1.0, a1, a2],
-            });
-        }
-        Ok(Self {
-            order,
-            sample_rate_hz,
-            design_cutoff_hz,
-            sections,
-        })
-    }
-
-    /// Filter order.
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use dualeuler::smooth::{Butterworth, Cutoff};
-    ///
-    /// let f = Butterworth::low_pass(5, Cutoff::SinglePass(10.0), 103.0)?;
-    /// assert_eq!((f.order(), f.sample_rate_hz()), (5, 103.0));
-    /// // one first-order and two second-order sections, unit gain at DC
-    /// assert_eq!(f.sections().len(), 3);
-    /// assert_eq!(f.sections()[0].b[2], 0.0);
-    /// assert_eq!(f.padding_len(), 18);
-    /// # Ok::<(), dualeuler::smooth::FilterError>(())
-    /// ```
-    #[must_use]
-    pub fn order(&self) -> usize {
-        self.order
-    }
-
-    /// Sampling rate, Hz (see [`order`](Self::order) for an example).
-    #[must_use]
-    pub fn sample_rate_hz(&self) -> f64 {
-        self.sample_rate_hz
-    }
-
-    /// The single-pass −3 dB frequency the filter was designed for, Hz (equal to the given
-    /// cut-off for [`Cutoff::SinglePass`], above it for [`Cutoff::ZeroLag`]).
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use dualeuler::smooth::{Butterworth, Cutoff};
-    ///
-    /// // Winter's corrected design for a 2nd-order filter run twice: 6 Hz → about 7.4 Hz at 100 Hz
-    /// let f = Butterworth::low_pass(2, Cutoff::ZeroLag(6.0), 100.0)?;
-    /// assert!((f.design_cutoff_hz() - 7.431).abs() < 1e-3);
-    /// # Ok::<(), dualeuler::smooth::FilterError>(())
-    /// ```
-    #[must_use]
-    pub fn design_cutoff_hz(&self) -> f64 {
-        self.design_cutoff_hz
-    }
-
-    /// The second-order sections (first-order section first for odd orders; see
-    /// [`order`](Self::order) for an example).
-    #[must_use]
-    pub fn sections(&self) -> &[Biquad] {
-        &self.sections
-    }
-
-    /// Samples of odd extension at each end in [`filtfilt`](Self::filtfilt): `3 (order + 1)`,
-    /// scipy's default (see [`order`](Self::order) for an example).
-    #[must_use]
-    pub fn padding_len(&self) -> usize {
-        3 * (self.order + 1)
-    }
-
-    /// Single-pass complex frequency response `H(e^{iω})`, `ω = 2π f / f_s`.
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use dualeuler::smooth::{Butterworth, Cutoff};
-    ///
-    /// let f = Butterworth::low_pass(2, Cutoff::SinglePass(6.0), 100.0)?;
-    /// assert!((f.response(0.0).norm() - 1.0).abs() < 1e-12);
-    /// assert!((f.response(6.0).norm() - 0.5f64.sqrt()).abs() < 1e-12);
-    /// # Ok::<(), dualeuler::smooth::FilterError>(())
-    /// ```
-    #[must_use]
-    pub fn response(&self, f_hz: f64) -> Complex<f64> {
-        let w = 2.0 * PI * f_hz / self.sample_rate_hz;
-        let z1 = Complex::from_polar(1.0, -w);
-        let z2 = z1 * z1;
-        self.sections.iter().fold(Complex::new(1.0, 0.0), |h, s| {
-            h * (s.b[0] + z1 * s.b[1] + z2 * s.b[2]) / (s.a[0] + z1 * s.a[1] + z2 * s.a[2])
-        })
-    }
-
-    /// Magnitude of the forward-backward filter at `f_hz`: `|H|²`, with zero phase.
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use dualeuler::smooth::{Butterworth, Cutoff};
-    ///
-    /// let f = Butterworth::low_pass(2, Cutoff::SinglePass(6.0), 100.0)?;
-    /// assert!((f.zero_lag_gain(6.0) - 0.5).abs() < 1e-12); // −6 dB at the single-pass cut-off
-    /// # Ok::<(), dualeuler::smooth::FilterError>(())
-    /// ```
-    #[must_use]
-    pub fn zero_lag_gain(&self, f_hz: f64) -> f64 {
-        self.response(f_hz).norm_sqr()
-    }
-
-    /// One causal pass through the cascade (direct form II transposed), each section started
-    /// in its steady state for a constant input equal to `x[0]`.
-    fn pass(&self, x: &mut [f64]) {
-        let mut input_level = x[0];
-        let mut state: Vec<[f64; 2]> = self
-            .sections
-            .iter()
-            .map(|s| {
-                // steady state for constant input u and output G·u
-                let y = s.dc_gain() * input_level;
-                let z1 = s.b[2] * input_level - s.a[2] * y;
-                let z0 = y - s.b[0] * input_level;
-                input_level = y;
-                [z0, z1]
-            })
-            .collect();
-        for v in x.iter_mut() {
-            let mut u = *v;
-            for (s, z) in self.sections.iter().zip(state.iter_mut()) {
-                let y = s.b[0] * u + z[0];
-                z[0] = s.b[1] * u - s.a[1] * y + z[1];
-                z[1] = s.b[2] * u - s.a[2] * y;
-                u = y;
-            }
-            *v = u;
-        }
-    }
-
-    /// Zero-lag forward-backward filtering with odd extension, as `scipy.signal.sosfiltfilt`
-    /// (and `filtfilt`) with default arguments.
-    ///
-    /// # Errors
-    ///
-    /// [`FilterError::TooShort`] when `x.len() <= padding_len()`, [`FilterError::NonFinite`]
-    /// for a NaN or infinite sample.
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use dualeuler::smooth::{Butterworth, Cutoff};
-    ///
-    /// let f = Butterworth::low_pass(2, Cutoff::ZeroLag(6.0), 100.0)?;
-    /// // a constant passes unchanged (steady-state initial conditions)
-    /// let y = f.filtfilt(&[5.0; 100])?;
-    /// assert!(y.iter().all(|v| (v - 5.0).abs() < 1e-12));
-    /// // a 1 Hz sine, well inside the pass band, keeps its amplitude and phase
-    /// let x: Vec<f64> = (0..300).map(|i| (2.0 * std::f64::consts::PI * i as f64 / 100.0).sin()).collect();
-    /// let y = f.filtfilt(&x)?;
-    /// assert!(x[50..250].iter().zip(&y[50..250]).all(|(a, b)| (a - b).abs() < 1e-3));
-    /// # Ok::<(), dualeuler::smooth::FilterError>(())
-    /// ```
-    pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>, FilterError> {
-        let pad = self.padding_len();
-        if x.len() <= pad {
-            return Err(FilterError::TooShort {
-                needed: pad + 1,
-                got: x.len(),
-            });
-        }
-        if let Some(index) = x.iter().position(|v| !v.is_finite()) {
-            return Err(FilterError::NonFinite { index });
-        }
-        let n = x.len();
-        let (first, last) = (x[0], x[n - 1]);
-        // odd extension: 2 x[0] − x[pad..1], x, 2 x[n−1] − x[n−2..n−2−pad]
-        let mut ext = Vec::with_capacity(n + 2 * pad);
-        ext.extend((1..=pad).rev().map(|i| 2.0 * first - x[i]));
-        ext.extend_from_slice(x);
-        ext.extend((1..=pad).map(|i| 2.0 * last - x[n - 1 - i]));
-        self.pass(&mut ext);
-        ext.reverse();
-        self.pass(&mut ext);
-        ext.reverse();
-        Ok(ext[pad..pad + n].to_vec())
-    }
-
-    /// [`filtfilt`](Self::filtfilt) of each coordinate of an (N, 3) trajectory.
-    ///
-    /// # Errors
-    ///
-    /// As [`filtfilt`](Self::filtfilt).
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use dualeuler::smooth::{Butterworth, Cutoff};
-    /// use nalgebra::Vector3;
-    ///
-    /// let f = Butterworth::low_pass(4, Cutoff::ZeroLag(6.0), 100.0)?;
-    /// let p = vec![Vector3::new(1.0, 2.0, 3.0); 64];
-    /// let q = f.filtfilt_trajectory(&p)?;
-    /// assert!((q[10] - p[10]).norm() < 1e-9);
-    /// # Ok::<(), dualeuler::smooth::FilterError>(())
-    /// ```
-    pub fn filtfilt_trajectory(
-        &self,
-        points: &[Vector3<f64>],
-    ) -> Result<Vec<Vector3<f64>>, FilterError> {
-        let axis = |k: usize| {
-            let v: Vec<f64> = points.iter().map(|p| p[k]).collect();
-            self.filtfilt(&v)
-        };
-        let (x, y, z) = (axis(0)?, axis(1)?, axis(2)?);
-        Ok((0..points.len())
-            .map(|i| Vector3::new(x[i], y[i], z[i]))
-            .collect())
-    }
 }
