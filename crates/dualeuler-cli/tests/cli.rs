@@ -237,6 +237,81 @@ fn emulate_record_replay() {
         (cells[5] - 235.0).abs() < 0.2 && cells[6].abs() < 0.2 && (cells[7] - 125.0).abs() < 0.2,
         "{bird}"
     );
+    // every record as CSV: as many rows as the summary counts, each at the sensor's position
+    let csv = dualeuler(&["replay", bin.to_str().unwrap(), "--csv"]);
+    assert!(csv.status.success(), "{}", text(&csv.stderr));
+    let csv = text(&csv.stdout);
+    let mut rows = csv.lines();
+    assert_eq!(
+        rows.next(),
+        Some("time_s,bird,x_mm,y_mm,z_mm,azimuth_deg,elevation_deg,roll_deg,button")
+    );
+    let rows: Vec<Vec<String>> = rows
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len() as f64, cells[1]);
+    for row in &rows {
+        let x: f64 = row[2].parse().unwrap();
+        let z: f64 = row[4].parse().unwrap();
+        assert!(
+            (x - 235.0).abs() < 0.2 && (z - 125.0).abs() < 0.2,
+            "{row:?}"
+        );
+    }
+}
+
+/// Spawns `dualeuler emulate` with these arguments and returns it with its port.
+fn emulator(args: &[&str]) -> (std::process::Child, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dualeuler"))
+        .arg("emulate")
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut path = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut path)
+        .unwrap();
+    (child, path.trim().to_string())
+}
+
+#[test]
+fn examine_and_stream_a_flock() {
+    let (mut child, port) = emulator(&["--seconds", "60", "--noise", "none", "--birds", "2"]);
+    let examine = dualeuler(&["examine", "--port", &port, "--flock", "2"]);
+    let stream = dualeuler(&[
+        "stream", "--port", &port, "--flock", "2", "--count", "10", "--format", "position",
+    ]);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(examine.status.success(), "{}", text(&examine.stderr));
+    let report = text(&examine.stdout);
+    // the master (address 1) answers EXAMINE VALUE; the flock of two was auto-configured
+    assert!(report.contains("status 0x"), "{report}");
+    assert!(report.contains("master true"), "{report}");
+    assert!(report.contains("error register: no error"), "{report}");
+    assert!(
+        text(&examine.stderr).contains("unit 2: running true"),
+        "{}",
+        text(&examine.stderr)
+    );
+    assert!(stream.status.success(), "{}", text(&stream.stderr));
+    let csv = text(&stream.stdout);
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 10, "{csv}");
+    // POSITION records: both Birds, positions present, no orientation cells
+    for row in rows {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert!(["1", "2"].contains(&cells[1]), "{row}");
+        assert!(
+            cells[2].parse::<f64>().is_ok() && cells[5].is_empty(),
+            "{row}"
+        );
+    }
+    // a port that does not exist: exit code 4
+    let missing = dualeuler(&["examine", "--port", "/dev/nonexistent-flock"]);
+    assert_eq!(missing.status.code(), Some(4), "{}", text(&missing.stderr));
 }
 
 #[test]

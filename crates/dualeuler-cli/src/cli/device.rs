@@ -1,0 +1,270 @@
+//! `dualeuler emulate`, `record` and `replay`: the Flock of Birds emulator on a
+//! pseudo-terminal, capture of a stream, and the summary of a capture.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::Args;
+use dualeuler_studies::gimbal::{Gimbal, GimbalMotion};
+use fob_driver::emulator::{
+    Counter, Emulator, EmulatorConfig, MotionSource, PoseTable, PtyEmulator,
+};
+use fob_driver::{Options, RecordFormat, Replay, TimedRecord};
+
+use super::flock::{RECORD_CSV_HEADER, record_csv_row};
+use super::{CliError, Noise, open_port, progress_bar};
+
+/// Arguments of `dualeuler emulate`.
+#[derive(Args, Debug)]
+pub struct EmulateArgs {
+    /// Emulated Birds (0 = one standalone Bird).
+    #[arg(long, default_value_t = 0)]
+    pub birds: u8,
+    /// Motion: `gimbal` (the sensor on the gimbal at its initial position), `counter`
+    /// (numbered poses), or a pose-table file (lines `t_s bird x y z qw qx qy qz`).
+    #[arg(long, default_value = "gimbal")]
+    pub motion: String,
+    /// Noise.
+    #[arg(long, value_enum, default_value_t = Noise::Manual)]
+    pub noise: Noise,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Stop after this many seconds (default: run until killed).
+    #[arg(long)]
+    pub seconds: Option<f64>,
+}
+
+/// Arguments of `dualeuler record`.
+#[derive(Args, Debug)]
+pub struct RecordArgs {
+    /// Serial port of the Flock (or of `dualeuler emulate`).
+    #[arg(long)]
+    pub port: String,
+    /// Capture file (`.bin`; the sidecar is written beside it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Records to capture.
+    #[arg(long, default_value_t = 1000)]
+    pub count: u64,
+    /// Record format: position, angles, matrix, position-angles, position-matrix,
+    /// quaternion, position-quaternion.
+    #[arg(long, default_value = "position-quaternion")]
+    pub format: String,
+    /// Birds of a flock on the port (0 = one standalone Bird).
+    #[arg(long, default_value_t = 0)]
+    pub flock: u8,
+    /// Baud rate.
+    #[arg(long, default_value_t = 115_200)]
+    pub baud: u32,
+}
+
+/// Arguments of `dualeuler replay`.
+#[derive(Args, Debug)]
+pub struct ReplayArgs {
+    /// Capture file (`.bin` with its `.meta` sidecar).
+    pub file: PathBuf,
+    /// Print every record as CSV (the columns of `dualeuler stream`) instead of the summary.
+    #[arg(long)]
+    pub csv: bool,
+}
+
+pub(super) fn run_emulate(args: &EmulateArgs) -> Result<(), CliError> {
+    let motion: Box<dyn MotionSource> = match args.motion.as_str() {
+        "gimbal" => Box::new(GimbalMotion::new(&Gimbal::default(), &[]).0),
+        "counter" => Box::new(Counter),
+        file => Box::new(
+            PoseTable::from_file(file).map_err(|source| CliError::Input {
+                path: file.into(),
+                source,
+            })?,
+        ),
+    };
+    let mut config = if args.birds == 0 {
+        EmulatorConfig::standalone()
+    } else {
+        EmulatorConfig::flock(args.birds)
+    };
+    config.noise = args.noise.model();
+    config.seed = args.seed;
+    let emulator =
+        PtyEmulator::spawn(Emulator::new(config, motion)).map_err(|source| CliError::Port {
+            path: "a new pseudo-terminal".into(),
+            source,
+        })?;
+    println!("{}", emulator.path());
+    let _ = std::io::stdout().flush();
+    eprintln!(
+        "emulating {} ({} motion); connect with: dualeuler record --port {}{}",
+        if args.birds == 0 {
+            "a standalone Bird".to_string()
+        } else {
+            format!("{} Birds", args.birds)
+        },
+        args.motion,
+        emulator.path(),
+        if args.birds > 0 {
+            format!(" --flock {}", args.birds)
+        } else {
+            String::new()
+        }
+    );
+    match args.seconds {
+        Some(s) => std::thread::sleep(Duration::from_secs_f64(s.max(0.0))),
+        None => loop {
+            std::thread::sleep(Duration::from_secs(3600));
+        },
+    }
+    Ok(())
+}
+
+pub(super) fn run_record(args: &RecordArgs) -> Result<(), CliError> {
+    let format = RecordFormat::from_name(&args.format)
+        .ok_or_else(|| CliError::Argument(format!("unknown record format {:?}", args.format)))?;
+    let port = |source| CliError::Port {
+        path: args.port.clone(),
+        source,
+    };
+    let mut flock = open_port(&args.port, args.baud)?;
+    flock.identify().map_err(port)?;
+    if args.flock > 0 {
+        flock.auto_configure(args.flock).map_err(port)?;
+    }
+    let birds: Vec<u8> = flock.birds().iter().map(|b| b.address).collect();
+    for &b in &birds {
+        flock.set_format(b, format).map_err(port)?;
+    }
+    if birds.len() > 1 {
+        flock.set_group_mode(true).map_err(port)?;
+    }
+    let output = |source: fob_driver::Error| match source {
+        fob_driver::Error::Io(source) => CliError::Output {
+            path: args.out.clone(),
+            source,
+        },
+        other => port(other),
+    };
+    flock
+        .start_capture(
+            &args.out,
+            args.baud,
+            fob_driver::record::DEFAULT_MEASUREMENT_RATE_HZ,
+        )
+        .map_err(output)?;
+    let bar = progress_bar(
+        usize::try_from(args.count).unwrap_or(usize::MAX),
+        "recording",
+    );
+    let mut n = 0u64;
+    let mut failure = None;
+    match flock.stream() {
+        Ok(stream) => {
+            for item in stream {
+                match item {
+                    Ok(_) => {
+                        n += 1;
+                        bar.inc(1);
+                        if n >= args.count {
+                            break;
+                        }
+                    }
+                    Err(fob_driver::Error::Decode(e)) => bar.println(format!("skipped: {e}")),
+                    Err(e) => {
+                        failure = Some(e);
+                        break;
+                    }
+                }
+            }
+        }
+        Err(e) => failure = Some(e),
+    }
+    bar.finish_and_clear();
+    if failure.is_none() {
+        flock.stop().map_err(port)?;
+    }
+    flock.finish_capture().map_err(output)?;
+    if let Some(e) = failure {
+        return Err(port(e));
+    }
+    eprintln!("captured {n} records to {}", args.out.display());
+    Ok(())
+}
+
+/// Summary lines of decoded records, one per Bird.
+fn records_summary(records: &[TimedRecord]) -> String {
+    let mut birds: Vec<u8> = records.iter().map(|r| r.record.bird).collect();
+    birds.sort_unstable();
+    birds.dedup();
+    let mut out = format!(
+        "{:>4} {:>8} {:>9} {:>9} {:>8}   {:>24}   {:>8}\n",
+        "bird", "records", "first s", "last s", "rate Hz", "mean position mm", "rms mm"
+    );
+    for bird in birds {
+        let rs: Vec<&TimedRecord> = records.iter().filter(|r| r.record.bird == bird).collect();
+        let first = rs.first().map_or(0.0, |r| r.time.as_secs_f64());
+        let last = rs.last().map_or(0.0, |r| r.time.as_secs_f64());
+        let rate = if last > first {
+            (rs.len() - 1) as f64 / (last - first)
+        } else {
+            0.0
+        };
+        let positions: Vec<nalgebra::Vector3<f64>> =
+            rs.iter().filter_map(|r| r.record.position).collect();
+        let (mean, rms) = if positions.is_empty() {
+            ("no positions".to_string(), String::new())
+        } else {
+            let mean = positions.iter().sum::<nalgebra::Vector3<f64>>() / positions.len() as f64;
+            let rms = (positions
+                .iter()
+                .map(|p| (p - mean).norm_squared())
+                .sum::<f64>()
+                / positions.len() as f64)
+                .sqrt();
+            (
+                format!("{:.2} {:.2} {:.2}", mean.x, mean.y, mean.z),
+                format!("{rms:.3}"),
+            )
+        };
+        out.push_str(&format!(
+            "{bird:>4} {:>8} {first:>9.3} {last:>9.3} {rate:>8.2}   {mean:>24}   {rms:>8}\n",
+            rs.len()
+        ));
+    }
+    out
+}
+
+pub(super) fn run_replay(args: &ReplayArgs) -> Result<(), CliError> {
+    let replay = Replay::open(&args.file).map_err(|source| CliError::Input {
+        path: args.file.clone(),
+        source,
+    })?;
+    let out = replay.decode(Options::default());
+    let s = out.summary;
+    let summary = format!(
+        "{}: {} records, {} framing errors, {} bytes dropped{}",
+        args.file.display(),
+        s.records,
+        out.errors.len(),
+        s.stats.dropped_bytes,
+        if s.truncated {
+            format!(", truncated ({} trailing bytes)", s.trailing_bytes)
+        } else {
+            String::new()
+        }
+    );
+    if args.csv {
+        println!("{RECORD_CSV_HEADER}");
+        for r in &out.records {
+            println!("{}", record_csv_row(r));
+        }
+        for (before, e) in &out.errors {
+            eprintln!("before record {before}: {e}");
+        }
+        eprintln!("{summary}");
+    } else {
+        println!("{summary}");
+        print!("{}", records_summary(&out.records));
+    }
+    Ok(())
+}
