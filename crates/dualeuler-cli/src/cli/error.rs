@@ -9,11 +9,13 @@ use dualeuler_studies::gimbal::GimbalError;
 use crate::figures;
 
 /// What can go wrong in a command; each kind has its own exit code ([`CliError::exit_code`]).
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum CliError {
     /// An argument the command cannot use.
+    #[error("{0}")]
     Argument(String),
     /// An input file that cannot be read or is not valid.
+    #[error("cannot use {}: {source}", .path.display())]
     Input {
         /// The file.
         path: PathBuf,
@@ -21,6 +23,7 @@ pub enum CliError {
         source: fob_driver::Error,
     },
     /// The serial port or the device failed.
+    #[error("port {path}: {source}")]
     Port {
         /// The port.
         path: String,
@@ -28,12 +31,16 @@ pub enum CliError {
         source: fob_driver::Error,
     },
     /// The gimbal test failed.
-    Gimbal(GimbalError),
+    #[error("gimbal test: {0}")]
+    Gimbal(#[from] GimbalError),
     /// The ankle study failed.
-    Ankle(ankle::AnkleError),
+    #[error("ankle study: {0}")]
+    Ankle(#[from] ankle::AnkleError),
     /// The figures could not be drawn (the CSV was written unless the error says otherwise).
-    Figures(figures::FigureError),
+    #[error("figures: {0}")]
+    Figures(#[source] figures::FigureError),
     /// A marker file or its analysis failed.
+    #[error("{}: {source}", .path.display())]
     Markers {
         /// The file.
         path: PathBuf,
@@ -41,6 +48,7 @@ pub enum CliError {
         source: markers::MarkerError,
     },
     /// An output file could not be written.
+    #[error("cannot write {}: {source}", .path.display())]
     Output {
         /// The file.
         path: PathBuf,
@@ -81,46 +89,5 @@ impl CliError {
             },
             Self::Output { .. } => 6,
         }
-    }
-}
-
-impl std::fmt::Display for CliError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Argument(what) => write!(f, "{what}"),
-            Self::Input { path, source } => write!(f, "cannot use {}: {source}", path.display()),
-            Self::Port { path, source } => write!(f, "port {path}: {source}"),
-            Self::Gimbal(e) => write!(f, "gimbal test: {e}"),
-            Self::Ankle(e) => write!(f, "ankle study: {e}"),
-            Self::Figures(e) => write!(f, "figures: {e}"),
-            Self::Markers { path, source } => write!(f, "{}: {source}", path.display()),
-            Self::Output { path, source } => write!(f, "cannot write {}: {source}", path.display()),
-        }
-    }
-}
-
-impl std::error::Error for CliError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Self::Argument(_) => None,
-            Self::Input { source, .. } | Self::Port { source, .. } => Some(source),
-            Self::Gimbal(e) => Some(e),
-            Self::Ankle(e) => Some(e),
-            Self::Figures(e) => Some(e),
-            Self::Markers { source, .. } => Some(source),
-            Self::Output { source, .. } => Some(source),
-        }
-    }
-}
-
-impl From<GimbalError> for CliError {
-    fn from(e: GimbalError) -> Self {
-        Self::Gimbal(e)
-    }
-}
-
-impl From<ankle::AnkleError> for CliError {
-    fn from(e: ankle::AnkleError) -> Self {
-        Self::Ankle(e)
     }
 }
