@@ -5,10 +5,6 @@ use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
-use dualeuler::anatomy::Side;
-use dualeuler::markers::{MarkerTrial, RelativeOptions, SegmentFrame, foot_relative_to_shank};
-use dualeuler_core::FitOptions;
-
 /// The repository's root (the fixtures of the root package's tests live there).
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -193,17 +189,7 @@ fn gimbal_without_noise_prints_table_1() {
 fn emulate_record_replay() {
     let dir = scratch("capture");
     let bin = dir.join("session.bin");
-    let mut emulator = Command::new(env!("CARGO_BIN_EXE_dualeuler"))
-        .args(["emulate", "--seconds", "60", "--noise", "none"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut path = String::new();
-    BufReader::new(emulator.stdout.take().unwrap())
-        .read_line(&mut path)
-        .unwrap();
-    let path = path.trim().to_string();
+    let (mut emulator, path) = emulator(&["--seconds", "60", "--noise", "none"]);
     assert!(path.starts_with("/dev/"), "{path}");
     let record = dualeuler(&[
         "record",
@@ -346,12 +332,14 @@ fn gimbal_on_the_virtual_clock_is_reproducible() {
 }
 
 #[test]
-/// The `angles` command writes the library's table for the tiny fixture (the library's own
-/// tests check that table against the scripted truth); a cluster of two markers exits with 2.
+/// The `angles` command on the tiny fixture: its table against the scripted truth of the
+/// fixture (`tests/data/markers/truth.csv`, written by `tools/make_marker_fixtures.py`); a
+/// cluster of two markers exits with 2.
 fn angles_command_writes_the_table() {
     use clap::Parser;
     let out = std::env::temp_dir().join(format!("dualeuler-angles-{}.csv", std::process::id()));
-    let file = root().join("tests/data/markers/tiny.trc");
+    let markers = root().join("tests/data/markers");
+    let file = markers.join("tiny.trc");
     let cli = dualeuler_cli::cli::Cli::parse_from([
         "dualeuler",
         "angles",
@@ -366,20 +354,29 @@ fn angles_command_writes_the_table() {
         out.to_str().unwrap(),
     ]);
     dualeuler_cli::cli::run(cli).unwrap();
-    let text = std::fs::read_to_string(&out).unwrap();
-    let trial = MarkerTrial::load(&file, None).unwrap();
-    let options = RelativeOptions {
-        reference_frame: None,
-        frame: SegmentFrame::Landmarks {
-            labels: ["MM", "LM", "HF", "TT"].map(String::from),
-            side: Side::Right,
-        },
-        fit: FitOptions::default(),
-    };
-    let labels = ["MM", "LM", "HF", "TT", "FT1", "FT2", "FT3", "FT4"];
-    let expected = foot_relative_to_shank(&trial, &labels[..4], &labels[4..], &options).unwrap();
-    assert_eq!(text, expected.to_csv());
+    let table = std::fs::read_to_string(&out).unwrap();
     std::fs::remove_file(out).unwrap();
+    let truth = std::fs::read_to_string(markers.join("truth.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), truth.lines().count() - 1);
+    for (row, t) in rows.iter().zip(truth.lines().skip(1)) {
+        let t: Vec<f64> = t.split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(row[0], t[0]);
+        if row[2] == 0.0 {
+            // frame 30 misses two foot markers: invalid and NaN, never a guess
+            assert_eq!(row[0], 30.0);
+            assert!(row[3..9].iter().all(|v| v.is_nan()));
+            continue;
+        }
+        for k in 0..3 {
+            assert!((row[3 + k] - t[1 + k]).abs() < 1e-4, "{row:?} vs {t:?}");
+            assert!((row[6 + k] - t[4 + k]).abs() < 5e-3, "{row:?} vs {t:?}");
+        }
+    }
     let bad = dualeuler_cli::cli::Cli::parse_from([
         "dualeuler",
         "angles",
