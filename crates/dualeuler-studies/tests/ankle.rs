@@ -66,7 +66,7 @@ fn embedded_captures_are_what_the_generator_records() {
     let write = std::env::var_os("DUALEULER_WRITE_ANKLE_CAPTURES").is_some();
     let mut total = 0;
     for file in [
-        "study.txt",
+        "study.toml",
         "digitise.bin",
         "digitise.meta",
         "trial1.bin",
@@ -260,17 +260,29 @@ fn csv_holds_every_frame_and_the_coupling_pattern() {
 
 #[test]
 fn bad_manifests_and_captures_are_typed_errors() {
-    let good = std::fs::read_to_string(data_dir().join("study.txt")).unwrap();
+    let good = std::fs::read_to_string(data_dir().join("study.toml")).unwrap();
     assert!(Manifest::parse(&good).is_ok());
+    let tt_as_marker = good.replace(
+        "name = \"TT\"\nkind = \"landmark\"",
+        "name = \"TT\"\nkind = \"marker\"",
+    );
+    assert_ne!(tt_as_marker, good);
     let cases = [
         ("", 1),
-        ("dualeuler-ankle 2\n", 1),
-        (&*good.replace("side right", "side middle"), 2),
-        (&*good.replace("neutral 0 52", "neutral 52 0"), 5),
+        ("format = \"dualeuler-ankle\"\nversion = [", 2),
+        (&*good.replace("version = 1", "version = 2"), 2),
         (
-            &*good.replace("landmark TT", "marker TT"),
-            good.lines().count(),
+            &*good.replace("format = \"dualeuler-ankle\"", "format = \"x\""),
+            1,
         ),
+        (&*good.replace("side = \"right\"", "side = \"middle\""), 3),
+        (&*good.replace("neutral = [0, 52]", "neutral = [52, 0]"), 5),
+        (
+            &*good.replace("window = [68, 212]", "window = [68, 12]"),
+            15,
+        ),
+        (&*good.replace("[birds]", "[birds]\nhead = 4"), 8),
+        (&tt_as_marker, good.lines().count()),
     ];
     for (text, line) in cases {
         match Manifest::parse(text) {
@@ -299,8 +311,8 @@ fn bad_manifests_and_captures_are_typed_errors() {
         other => panic!("{other:?}"),
     }
     // a window beyond the session
-    let long = good.replace("neutral 0 52", "neutral 0 99999");
-    std::fs::write(dir.join("study.txt"), long).unwrap();
+    let long = good.replace("neutral = [0, 52]", "neutral = [0, 99999]");
+    std::fs::write(dir.join("study.toml"), long).unwrap();
     std::fs::copy(data_dir().join("trial3.meta"), dir.join("trial3.meta")).unwrap();
     match run_study(&StudyData::open(&dir).unwrap(), &AnkleOptions::default()) {
         Err(AnkleError::WindowOutOfRange { point, .. }) => assert_eq!(point, "neutral"),

@@ -21,7 +21,7 @@ pub enum MethodArg {
 /// Arguments of `ankle`.
 #[derive(Args, Debug)]
 pub struct AnkleArgs {
-    /// A study directory (study.txt and the captures it names) instead of the embedded one.
+    /// A study directory (study.toml and the captures it names) instead of the embedded one.
     #[arg(long)]
     pub captures: Option<PathBuf>,
     /// Record a new study through the emulator into this directory, then analyse it.

@@ -23,7 +23,7 @@
 //!   about x″ increases) as it dorsiflexes, with translations of a few millimetres.
 //!
 //! Each session's raw bytes are captured by the driver (`.bin` + `.meta` sidecar); a text
-//! manifest `study.txt` names the captures, the side, the Birds and the sample windows of the
+//! manifest `study.toml` names the captures, the side, the Birds and the sample windows of the
 //! neutral pose and of each digitised point ([`Manifest`]). The captures in `data/ankle/` are
 //! embedded in the library as the default study ([`StudyData::embedded`]), recorded with the
 //! manual's noise ([`fob_driver::emulator::NoiseModel::manual`]) and seed [`DEFAULT_SEED`].
@@ -58,6 +58,8 @@
 //! # Ok::<(), dualeuler_studies::ankle::AnkleError>(())
 //! ```
 
+mod manifest;
+
 use std::path::Path;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
@@ -77,6 +79,8 @@ use dualeuler::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_
 use dualeuler::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
 use dualeuler::spline::{SmoothError, SplineOptions, smooth_trajectory};
 use dualeuler::sqp::{SqpOptions, fit_paper};
+
+pub use manifest::{DigitisedPoint, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Window};
 
 /// The measurement rate of the emulated Flock, Hz (the paper's 103 Hz).
 pub const RATE_HZ: f64 = 103.3;
@@ -116,7 +120,7 @@ pub enum AnkleError {
         #[source]
         error: std::io::Error,
     },
-    /// The manifest `study.txt` is malformed.
+    /// The manifest `study.toml` is malformed (or could not be written).
     #[error("study manifest line {line}: {message}")]
     Manifest {
         /// 1-based line.
@@ -438,31 +442,39 @@ pub fn compose_truth(angles: &DualEulerAngles<f64>) -> Isometry3<f64> {
     compose(angles.sequence, angles.angles(), angles.displacements()).to_isometry()
 }
 
-/// The manifest text of a study recorded by [`record_study`].
+/// The manifest of a study recorded by [`record_study`] with `trials` trials.
 #[must_use]
-pub fn manifest_text(subject: &Subject, trials: usize) -> String {
-    let side = match subject.side {
-        Side::Right => "right",
-        Side::Left => "left",
-    };
-    let mut s = format!(
-        "dualeuler-ankle 1\nside {side}\nbirds shank={SHANK_BIRD} foot={FOOT_BIRD} stylus={STYLUS_BIRD}\n\
-         digitise digitise\nneutral 0 {NEUTRAL_CYCLES}\n"
-    );
-    for (i, (name, _)) in subject.digitised_points().iter().enumerate() {
-        let kind = if i < 4 { "landmark" } else { "marker" };
-        let start = SLOT_START + i * SLOT_CYCLES + PIVOT_MARGIN;
-        let end = SLOT_START + (i + 1) * SLOT_CYCLES - PIVOT_MARGIN;
-        s.push_str(&format!("{kind} {name} {start} {end}\n"));
+pub fn recorded_manifest(subject: &Subject, trials: usize) -> Manifest {
+    let points = subject
+        .digitised_points()
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| DigitisedPoint {
+            name: name.clone(),
+            landmark: i < LANDMARK_NAMES.len(),
+            window: Window {
+                start: SLOT_START + i * SLOT_CYCLES + PIVOT_MARGIN,
+                end: SLOT_START + (i + 1) * SLOT_CYCLES - PIVOT_MARGIN,
+            },
+        })
+        .collect();
+    Manifest {
+        side: subject.side,
+        birds: [SHANK_BIRD, FOOT_BIRD, STYLUS_BIRD],
+        digitise: "digitise".into(),
+        neutral: Window {
+            start: 0,
+            end: NEUTRAL_CYCLES,
+        },
+        points,
+        trials: (1..=trials)
+            .map(|t| (format!("trial{t}"), format!("trial{t}")))
+            .collect(),
     }
-    for t in 1..=trials {
-        s.push_str(&format!("trial trial{t} trial{t}\n"));
-    }
-    s
 }
 
 /// Records a study into `dir` (created if missing): `digitise.bin`, `trial1.bin`, … with
-/// their `.meta` sidecars and the manifest `study.txt`, in one power-on of an emulated
+/// their `.meta` sidecars and the manifest `study.toml`, in one power-on of an emulated
 /// three-Bird flock (POSITION/QUATERNION records, group mode, 115 200 baud) on a virtual
 /// clock, so the files depend only on the arguments.
 ///
@@ -527,8 +539,14 @@ pub fn record_study(
         flock.finish_capture()?;
         coalesce_chunks(&dir.join(format!("{stem}.bin")))?;
     }
-    let manifest = dir.join("study.txt");
-    std::fs::write(&manifest, manifest_text(subject, trials.len())).map_err(io(&manifest))?;
+    let manifest = dir.join("study.toml");
+    let text = recorded_manifest(subject, trials.len())
+        .to_toml()
+        .map_err(|e| AnkleError::Manifest {
+            line: 1,
+            message: e.to_string(),
+        })?;
+    std::fs::write(&manifest, text).map_err(io(&manifest))?;
     Ok(())
 }
 
@@ -568,140 +586,6 @@ fn coalesce_chunks(bin: &Path) -> Result<(), AnkleError> {
 // Study files
 // ---------------------------------------------------------------------------------------------
 
-/// A half-open range of measurement cycles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Window {
-    /// First cycle.
-    pub start: usize,
-    /// One past the last cycle.
-    pub end: usize,
-}
-
-/// A digitised point of the manifest.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct DigitisedPoint {
-    /// Its name (`MM`, `LM`, `HF`, `TT` for the landmarks).
-    pub name: String,
-    /// A shank landmark (`true`) or a foot marker.
-    pub landmark: bool,
-    /// The cycles of the `digitise` session during which the stylus pivots about it.
-    pub window: Window,
-}
-
-/// The study manifest `study.txt`:
-///
-/// ```text
-/// dualeuler-ankle 1
-/// side right                      # or left
-/// birds shank=1 foot=2 stylus=3   # FBB addresses
-/// digitise digitise               # capture stem of the digitising session
-/// neutral 0 52                    # cycles [start, end) at the neutral pose
-/// landmark MM 68 212              # MM, LM, HF and TT, each once
-/// marker HEEL 708 852             # at least three foot markers
-/// trial trial1 trial1             # a trial's name and capture stem
-/// ```
-#[derive(Debug, Clone, PartialEq)]
-pub struct Manifest {
-    /// The leg.
-    pub side: Side,
-    /// FBB addresses of the shank, foot and stylus sensors.
-    pub birds: [u8; 3],
-    /// Capture stem of the digitising session.
-    pub digitise: String,
-    /// Cycles at the neutral pose.
-    pub neutral: Window,
-    /// Digitised landmarks and foot markers.
-    pub points: Vec<DigitisedPoint>,
-    /// Trials: name and capture stem.
-    pub trials: Vec<(String, String)>,
-}
-
-impl Manifest {
-    /// Parses a manifest (`#` starts a comment).
-    ///
-    /// # Errors
-    ///
-    /// [`AnkleError::Manifest`] with the line and what is wrong.
-    pub fn parse(text: &str) -> Result<Self, AnkleError> {
-        let bad = |line: usize, message: &str| AnkleError::Manifest {
-            line,
-            message: message.to_string(),
-        };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.split('#').next().unwrap_or("").trim()))
-            .filter(|(_, l)| !l.is_empty());
-        match lines.next() {
-            Some((_, "dualeuler-ankle 1")) => {}
-            Some((n, _)) => return Err(bad(n, "expected the header `dualeuler-ankle 1`")),
-            None => return Err(bad(1, "empty manifest")),
-        }
-        let (mut side, mut birds, mut digitise, mut neutral) = (None, None, None, None);
-        let (mut points, mut trials) = (Vec::new(), Vec::new());
-        let window = |n: usize, a: &str, b: &str| -> Result<Window, AnkleError> {
-            let start: usize = a.parse().map_err(|_| bad(n, "bad start cycle"))?;
-            let end: usize = b.parse().map_err(|_| bad(n, "bad end cycle"))?;
-            if end <= start {
-                return Err(bad(n, "empty window"));
-            }
-            Ok(Window { start, end })
-        };
-        for (n, line) in lines {
-            let words: Vec<&str> = line.split_whitespace().collect();
-            match words.as_slice() {
-                ["side", "right"] => side = Some(Side::Right),
-                ["side", "left"] => side = Some(Side::Left),
-                ["birds", rest @ ..] => {
-                    let mut b = [0u8; 3];
-                    for (slot, key) in ["shank=", "foot=", "stylus="].iter().enumerate() {
-                        let v = rest
-                            .iter()
-                            .find_map(|w| w.strip_prefix(key))
-                            .ok_or_else(|| bad(n, "birds needs shank=, foot= and stylus="))?;
-                        b[slot] = v.parse().map_err(|_| bad(n, "bad bird address"))?;
-                    }
-                    birds = Some(b);
-                }
-                ["digitise", stem] => digitise = Some(stem.to_string()),
-                ["neutral", a, b] => neutral = Some(window(n, a, b)?),
-                [kind @ ("landmark" | "marker"), name, a, b] => points.push(DigitisedPoint {
-                    name: name.to_string(),
-                    landmark: *kind == "landmark",
-                    window: window(n, a, b)?,
-                }),
-                ["trial", name, stem] => trials.push((name.to_string(), stem.to_string())),
-                _ => return Err(bad(n, &format!("unrecognised line `{line}`"))),
-            }
-        }
-        let end = text.lines().count();
-        for name in LANDMARK_NAMES {
-            if points
-                .iter()
-                .filter(|p| p.landmark && p.name == name)
-                .count()
-                != 1
-            {
-                return Err(bad(end, &format!("landmark {name} must be given once")));
-            }
-        }
-        if points.iter().filter(|p| !p.landmark).count() < 3 {
-            return Err(bad(end, "at least three foot markers are needed"));
-        }
-        if trials.is_empty() {
-            return Err(bad(end, "no trial"));
-        }
-        Ok(Self {
-            side: side.ok_or_else(|| bad(end, "missing `side`"))?,
-            birds: birds.ok_or_else(|| bad(end, "missing `birds`"))?,
-            digitise: digitise.ok_or_else(|| bad(end, "missing `digitise`"))?,
-            neutral: neutral.ok_or_else(|| bad(end, "missing `neutral`"))?,
-            points,
-            trials,
-        })
-    }
-}
-
 /// A study: its manifest and the captures it names.
 #[derive(Debug, Clone)]
 pub struct StudyData {
@@ -717,8 +601,8 @@ macro_rules! embedded_capture {
     ($stem:literal) => {
         (
             $stem,
-            include_bytes!(concat!("../data/ankle/", $stem, ".bin")).as_slice(),
-            include_str!(concat!("../data/ankle/", $stem, ".meta")),
+            include_bytes!(concat!("../../data/ankle/", $stem, ".bin")).as_slice(),
+            include_str!(concat!("../../data/ankle/", $stem, ".meta")),
         )
     };
 }
@@ -730,7 +614,7 @@ const EMBEDDED: [(&str, &[u8], &str); 4] = [
     embedded_capture!("trial2"),
     embedded_capture!("trial3"),
 ];
-const EMBEDDED_MANIFEST: &str = include_str!("../data/ankle/study.txt");
+const EMBEDDED_MANIFEST: &str = include_str!("../../data/ankle/study.toml");
 
 impl StudyData {
     /// The embedded default study, recorded by [`record_study`] from [`Subject::standard`],
@@ -752,7 +636,7 @@ impl StudyData {
         })
     }
 
-    /// Reads `dir/study.txt` and the captures it names (`stem.bin` + `stem.meta`).
+    /// Reads `dir/study.toml` and the captures it names (`stem.bin` + `stem.meta`).
     ///
     /// # Errors
     ///
@@ -764,7 +648,7 @@ impl StudyData {
                 error,
             })
         };
-        let manifest = String::from_utf8_lossy(&read(dir.join("study.txt"))?).into_owned();
+        let manifest = String::from_utf8_lossy(&read(dir.join("study.toml"))?).into_owned();
         Self::from_sources(&manifest, |stem| {
             let bin = read(dir.join(format!("{stem}.bin")))?;
             let meta = String::from_utf8_lossy(&read(dir.join(format!("{stem}.meta")))?).into();
