@@ -64,7 +64,7 @@
 //! sensor poses ([`exact_acquisition`]), is exact to rounding.
 
 use std::f64::consts::{PI, TAU};
-use std::fmt::{self, Write as _};
+use std::fmt::Write as _;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
@@ -346,79 +346,40 @@ pub fn record_pose(record: &Record) -> Option<Isometry3<f64>> {
 }
 
 /// Everything that can go wrong in the gimbal test.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum GimbalError {
     /// The Flock (device, emulator or port) failed.
-    Driver(fob_driver::Error),
+    #[error("Flock of Birds: {0}")]
+    Driver(#[from] fob_driver::Error),
     /// The closed-form fit rejected the points.
-    Fit(FitError),
+    #[error("closed-form fit: {0}")]
+    Fit(#[from] FitError),
     /// The paper's estimator rejected the points.
-    Sqp(SqpError),
+    #[error("paper's SQP estimator: {0}")]
+    Sqp(#[from] SqpError),
     /// A record without position or orientation (the Bird is not in a POSITION/… format).
+    #[error("a record at {} has no position or orientation", step_name(*.step))]
     MissingPose {
         /// The step (`None`: the initial position).
         step: Option<usize>,
     },
     /// No records at a step.
+    #[error("no records at {}", step_name(*.step))]
     NoRecords {
         /// The step (`None`: the initial position).
         step: Option<usize>,
     },
     /// The operator stopped the run (or setting the gimbal failed).
+    #[error("aborted: {0}")]
     Aborted(String),
 }
 
+/// How an error names a step.
 fn step_name(step: Option<usize>) -> String {
     step.map_or_else(
         || "the initial position".into(),
         |i| format!("step {}", i + 1),
     )
-}
-
-impl fmt::Display for GimbalError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Driver(e) => write!(f, "Flock of Birds: {e}"),
-            Self::Fit(e) => write!(f, "closed-form fit: {e}"),
-            Self::Sqp(e) => write!(f, "paper's SQP estimator: {e}"),
-            Self::MissingPose { step } => write!(
-                f,
-                "a record at {} has no position or orientation",
-                step_name(*step)
-            ),
-            Self::NoRecords { step } => write!(f, "no records at {}", step_name(*step)),
-            Self::Aborted(why) => write!(f, "aborted: {why}"),
-        }
-    }
-}
-
-impl std::error::Error for GimbalError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Self::Driver(e) => Some(e),
-            Self::Fit(e) => Some(e),
-            Self::Sqp(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<fob_driver::Error> for GimbalError {
-    fn from(e: fob_driver::Error) -> Self {
-        Self::Driver(e)
-    }
-}
-
-impl From<FitError> for GimbalError {
-    fn from(e: FitError) -> Self {
-        Self::Fit(e)
-    }
-}
-
-impl From<SqpError> for GimbalError {
-    fn from(e: SqpError) -> Self {
-        Self::Sqp(e)
-    }
 }
 
 /// Put the Flock into the test's configuration: identify it and set every Bird to
