@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use fob_driver::codec::{BirdLayout, Decoder, Layout};
-use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, Pose, Scripted};
+use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, Scripted};
 use fob_driver::record::EulerAngles;
 use fob_driver::{Options, RecordFormat};
 use nalgebra::Vector3;
@@ -28,14 +28,16 @@ fn captured_stream(seconds: u64) -> (Vec<u8>, Layout) {
     cfg.seed = 42;
     let motion = Scripted(|bird: u8, t: Duration| {
         let s = t.as_secs_f64();
-        Pose::new(
-            Vector3::new(300.0 + 40.0 * s.sin(), 60.0 * f64::from(bird), 150.0),
-            EulerAngles {
-                azimuth: (30.0 * (0.9 * s).sin()).to_radians(),
-                elevation: (20.0 * (1.1 * s).sin()).to_radians(),
-                roll: (40.0 * (0.5 * s).sin()).to_radians(),
-            },
-        )
+        EulerAngles {
+            azimuth: (30.0 * (0.9 * s).sin()).to_radians(),
+            elevation: (20.0 * (1.1 * s).sin()).to_radians(),
+            roll: (40.0 * (0.5 * s).sin()).to_radians(),
+        }
+        .pose(Vector3::new(
+            300.0 + 40.0 * s.sin(),
+            60.0 * f64::from(bird),
+            150.0,
+        ))
     });
     let mut e = Emulator::new(cfg, Box::new(motion));
     // AUTO-CONFIG 3, one format per Bird, group mode, STREAM.

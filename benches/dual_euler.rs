@@ -12,7 +12,7 @@ use dualeuler_core::{
     extract_batch, extract_each,
 };
 use nalgebra::{Matrix3, Vector3};
-use support::SplitMix;
+use support::Rng;
 
 const FRAMES: usize = 1_000_000;
 
@@ -24,7 +24,7 @@ struct Frames {
 }
 
 fn frames(seq: Sequence) -> Frames {
-    let mut rng = SplitMix(1647);
+    let mut rng = Rng::new(1647);
     let angles: Vec<[f64; 3]> = (0..FRAMES)
         .map(|_| {
             [

@@ -20,7 +20,7 @@ use dualeuler_core::{
     extract_each,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use support::SplitMix;
+use support::Rng;
 
 const FRAMES: usize = 1_000_000;
 const MARKERS: usize = 4;
@@ -36,7 +36,7 @@ fn reference() -> Vec<Vector3<f64>> {
 
 /// `frames` frames of the reference moved by random motions, with `noise` mm uniform noise.
 fn markers(frames: usize, noise: f64) -> Vec<Vector3<f64>> {
-    let mut rng = SplitMix(1647);
+    let mut rng = Rng::new(1647);
     let reference = reference();
     let mut out = Vec::with_capacity(frames * MARKERS);
     for _ in 0..frames {

@@ -33,7 +33,7 @@ struct Trial {
 }
 
 fn trials(n: usize) -> Vec<Trial> {
-    let mut rng = Rng(20021647);
+    let mut rng = Rng::new(20021647);
     let base = [
         Vector3::new(0.0, 0.0, 0.0),
         Vector3::new(30.0, 0.0, 0.0),

@@ -57,7 +57,7 @@ fn noisy_positions_stay_within_the_predicted_error() {
     let sigma = 0.5;
     let k = 200;
     let mut poses = cone_poses(k, 25f64.to_radians());
-    let noise = support::Rng(1999).normals(3 * k);
+    let noise = support::Rng::new(1999).normals(3 * k);
     for (i, p) in poses.iter_mut().enumerate() {
         p.translation.vector +=
             sigma * Vector3::new(noise[3 * i], noise[3 * i + 1], noise[3 * i + 2]);

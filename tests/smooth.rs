@@ -327,7 +327,7 @@ fn gcv_recovers_a_known_signal_below_the_noise_level() {
         .iter()
         .map(|&s| 40.0 * (2.0 * PI * 0.7 * s).sin() + 10.0 * (2.0 * PI * 2.1 * s).cos())
         .collect();
-    let noise = support::Rng(7).normals(t.len());
+    let noise = support::Rng::new(7).normals(t.len());
     let y: Vec<f64> = truth.iter().zip(&noise).map(|(a, e)| a + 0.5 * e).collect();
     let fit = smoothing_spline(&t, &y, &SplineOptions::default()).unwrap();
     let err = rms(&fit.values, &truth);

@@ -112,7 +112,7 @@ fn cold_start_converges_on_every_frame_and_beats_scipy() {
 
 #[test]
 fn cold_start_converges_on_many_random_frames() {
-    let mut rng = Rng(2002);
+    let mut rng = Rng::new(2002);
     let (mut reached, mut total) = (0, 0);
     // 150 frames in release builds, fewer in (slow) debug builds
     let frames = if cfg!(debug_assertions) { 24 } else { 150 };
@@ -147,8 +147,14 @@ fn cold_start_converges_on_many_random_frames() {
             warm.status.is_converged() && cold.status.is_converged(),
             "frame {k}"
         );
+        // Noise-free frames have J = 0 up to the solvers' stopping points: there a warm J
+        // within the recovery tolerance of zero (every coordinate off by at most
+        // EPS_RECOVER of the frame's scale) is the minimum as well.
+        let scale = current.iter().map(|p| p.norm()).fold(1.0, f64::max);
+        let zero_j = 3.0 * markers as f64 * (EPS_RECOVER * scale).powi(2);
         assert!(
-            cold.objective >= warm.objective * (1.0 - EPS_J) - 1e-18,
+            cold.objective >= warm.objective * (1.0 - EPS_J) - 1e-18
+                || (noise == 0.0 && warm.objective <= zero_j),
             "frame {k}: {cold:?} {warm:?}"
         );
         // noise-free frames: J is ~0, compare the motions instead

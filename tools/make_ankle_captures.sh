@@ -4,5 +4,5 @@
 # otherwise checks them byte for byte against the generator (tests/ankle.rs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-DUALEULER_WRITE_ANKLE_CAPTURES=1 cargo test -p dualeuler --test ankle \
+DUALEULER_WRITE_ANKLE_CAPTURES=1 cargo test -p dualeuler-studies --test ankle \
   embedded_captures_are_what_the_generator_records

@@ -1,29 +1,32 @@
-//! What the root package's tests and the accuracy study share: a small deterministic
-//! generator (SplitMix64, Steele, Lea & Flood 2014) with Box–Muller normals, so they draw
-//! noise, clusters and motions from a seed.
+//! What the root package's tests and the accuracy study share: a seeded generator
+//! (xoshiro256++ from `rand_xoshiro`, normals from `rand_distr`), so they draw noise,
+//! clusters and motions from a seed.
 
 // each test binary compiles this module and uses a part of it
 #![allow(dead_code)]
 
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
+use rand_distr::{Distribution, StandardNormal, StandardUniform};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::SeedableRng;
 
-/// SplitMix64 state.
-pub struct Rng(pub u64);
+/// A seeded xoshiro256++ generator (Blackman & Vigna 2018) with `rand_distr` draws.
+pub struct Rng(Xoshiro256PlusPlus);
 
 impl Rng {
-    /// A uniform draw from `[0, 1)`.
-    pub fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    /// The generator for `seed` (the same draws on every run).
+    pub fn new(seed: u64) -> Self {
+        Self(Xoshiro256PlusPlus::seed_from_u64(seed))
     }
 
-    /// A standard normal draw (Box–Muller).
+    /// A uniform draw from `[0, 1)`.
+    pub fn uniform(&mut self) -> f64 {
+        StandardUniform.sample(&mut self.0)
+    }
+
+    /// A standard normal draw.
     pub fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform().max(1e-300), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        StandardNormal.sample(&mut self.0)
     }
 
     /// `n` standard normal draws.

@@ -1,6 +1,9 @@
 //! The crate's atan2 kernel against the platform's, over the whole range (see src/atan2.rs).
 
 use dualeuler_core::DualNum;
+use rand_distr::{Distribution, StandardUniform};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::SeedableRng;
 
 /// Distance in units in the last place between two finite f64 of the same sign convention.
 fn ulps(a: f64, b: f64) -> u64 {
@@ -15,16 +18,10 @@ fn ours(y: f64, x: f64) -> f64 {
     DualNum::<f64>::atan2(y, x)
 }
 
-/// SplitMix64, so the sample is the same on every run.
-fn uniforms(n: usize, mut state: u64) -> impl Iterator<Item = f64> {
-    (0..n).map(move |_| {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    })
+/// `n` uniform draws from `[0, 1)` of a seeded xoshiro256++, the same on every run.
+fn uniforms(n: usize, seed: u64) -> impl Iterator<Item = f64> {
+    let rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    StandardUniform.sample_iter(rng).take(n)
 }
 
 #[test]

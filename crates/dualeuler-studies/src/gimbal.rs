@@ -72,7 +72,7 @@ use std::time::Duration;
 use dualeuler_core::{
     DualMatrix3, ExtractOptions, FitError, FitOptions, Sequence, extract, fit_frame,
 };
-use fob_driver::emulator::{MotionSource, Pose};
+use fob_driver::emulator::MotionSource;
 use fob_driver::{Flock, Record, RecordFormat, Transport};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -259,14 +259,6 @@ impl Gimbal {
     }
 }
 
-/// A driver [`Pose`] from an isometry.
-fn to_pose(iso: &Isometry3<f64>) -> Pose {
-    Pose {
-        position: iso.translation.vector,
-        orientation: iso.rotation,
-    }
-}
-
 /// Which step the emulated gimbal is at, shared between the host and [`GimbalMotion`].
 #[derive(Clone, Debug, Default)]
 pub struct StepSelector(Arc<AtomicUsize>);
@@ -283,7 +275,7 @@ impl StepSelector {
 /// host selected with its [`StepSelector`] — the experimenter turning the frames.
 #[derive(Debug)]
 pub struct GimbalMotion {
-    poses: Vec<Pose>,
+    poses: Vec<Isometry3<f64>>,
     selector: StepSelector,
 }
 
@@ -294,7 +286,6 @@ impl GimbalMotion {
     pub fn new(gimbal: &Gimbal, steps: &[Step]) -> (Self, StepSelector) {
         let poses = std::iter::once(gimbal.initial_sensor_pose())
             .chain(steps.iter().map(|s| gimbal.sensor_pose(s)))
-            .map(|iso| to_pose(&iso))
             .collect();
         let selector = StepSelector::default();
         (
@@ -308,7 +299,7 @@ impl GimbalMotion {
 }
 
 impl MotionSource for GimbalMotion {
-    fn pose(&mut self, _bird: u8, _cycle: u64, _t: Duration) -> Pose {
+    fn pose(&mut self, _bird: u8, _cycle: u64, _t: Duration) -> Isometry3<f64> {
         let i = self.selector.0.load(Ordering::SeqCst);
         self.poses[i.min(self.poses.len() - 1)]
     }

@@ -182,27 +182,27 @@ fn papers_estimator_gives_the_same_angles_as_the_closed_form_within_the_noise() 
     let closed = run(FitMethod::ClosedForm);
     let paper = run(FitMethod::Paper(SqpOptions::default()));
     let script = TrialScript::standard()[0];
-    let (mut largest, mut worst_paper) = ([0.0f64; 2], [0.0f64; 2]);
+    // closed form vs paper: largest difference; paper vs truth: RMS per component, held to
+    // the bound of the closed form's accuracy test (the paper's Table 1: 1° and 1 mm)
+    let (mut largest, mut squares) = ([0.0f64; 2], [0.0f64; 6]);
     for (ra, rb) in closed.rows.iter().zip(&paper.rows) {
         let truth = script.truth(ra.time_s);
         let (a, d) = (truth.angles().map(f64::to_degrees), truth.displacements());
         for i in 0..3 {
             largest[0] = largest[0].max((ra.angles_deg[i] - rb.angles_deg[i]).abs());
             largest[1] = largest[1].max((ra.displacements_mm[i] - rb.displacements_mm[i]).abs());
-            worst_paper[0] = worst_paper[0].max((rb.angles_deg[i] - a[i]).abs());
-            worst_paper[1] = worst_paper[1].max((rb.displacements_mm[i] - d[i]).abs());
+            squares[i] += (rb.angles_deg[i] - a[i]).powi(2);
+            squares[i + 3] += (rb.displacements_mm[i] - d[i]).powi(2);
         }
     }
+    let rms_paper = squares.map(|s| (s / paper.rows.len() as f64).sqrt());
     eprintln!(
-        "{} frames: closed form vs paper differ by at most {largest:.3?}, paper vs truth \
-         {worst_paper:.3?} (deg, mm)",
+        "{} frames: closed form vs paper differ by at most {largest:.3?} (deg, mm); paper vs \
+         truth rms {rms_paper:.3?}",
         paper.rows.len()
     );
     assert!(largest[0] < 0.5 && largest[1] < 1.0, "{largest:?}");
-    assert!(
-        worst_paper[0] < 1.5 && worst_paper[1] < 2.0,
-        "{worst_paper:?}"
-    );
+    assert!(rms_paper.iter().all(|&e| e < 1.0), "{rms_paper:?}");
 }
 
 #[test]

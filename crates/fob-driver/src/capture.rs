@@ -57,17 +57,13 @@ impl CaptureHeader {
         writeln!(w, "rate_hz {}", self.rate_hz)?;
         writeln!(w, "master {}", self.master)?;
         writeln!(w, "group {}", u8::from(self.layout.is_group()))?;
-        let q = match self.quaternion {
-            QuaternionConvention::Conjugate => "conjugate",
-            QuaternionConvention::AsSensor => "as-sensor",
-        };
-        writeln!(w, "quaternion {q}")?;
+        writeln!(w, "quaternion {}", self.quaternion)?;
         for b in self.layout.birds() {
             writeln!(
                 w,
                 "bird {} {} button={} metal={} scale={}",
                 b.address,
-                b.format.name(),
+                b.format,
                 u8::from(b.button),
                 u8::from(b.metal),
                 b.scale.inches()
@@ -197,11 +193,10 @@ impl Sidecar {
                     "master" => master = num(&rest, 0, i)?,
                     "group" => group = num::<u8>(&rest, 0, i)? == 1,
                     "quaternion" => {
-                        quaternion = match rest.first().copied() {
-                            Some("conjugate") => QuaternionConvention::Conjugate,
-                            Some("as-sensor") => QuaternionConvention::AsSensor,
-                            _ => return Err(bad(i, "quaternion")),
-                        }
+                        quaternion = rest
+                            .first()
+                            .and_then(|s| s.parse().ok())
+                            .ok_or_else(|| bad(i, "quaternion"))?
                     }
                     "bird" => birds.push(parse_bird(&rest, i)?),
                     "chunk" => chunks.push(Chunk {
@@ -261,7 +256,7 @@ fn parse_bird(rest: &[&str], line: usize) -> Result<BirdLayout> {
     let address = num(rest, 0, line)?;
     let format = rest
         .get(1)
-        .and_then(|s| RecordFormat::from_name(s))
+        .and_then(|s| s.parse::<RecordFormat>().ok())
         .ok_or_else(|| bad(line, "bad format"))?;
     let flag = |k: &str| rest.iter().any(|x| *x == format!("{k}=1"));
     let scale = rest

@@ -1,5 +1,6 @@
-//! Error types: [`DecodeError`] for the sans-IO codec, [`Error`] for everything that
-//! talks to a port, and [`DeviceError`] naming the Bird's own error codes
+//! Error types: [`DecodeError`] for the sans-IO record and reply codec, [`CommandError`] for
+//! host commands that do not decode, [`Error`] for everything that talks to a port, and
+//! [`DeviceError`] naming the Bird's own error codes
 //! (`fob-protocol.md` §11, MAN p.135–140).
 
 use std::fmt;
@@ -75,6 +76,111 @@ impl fmt::Display for DecodeError {
 }
 
 impl std::error::Error for DecodeError {}
+
+/// Bytes that are no valid host command (the device posts error 6, MAN p.137). `len` is
+/// how many bytes the invalid command spans, so a decoder can drop them and go on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CommandError {
+    /// What is wrong.
+    pub kind: CommandErrorKind,
+    /// Bytes to drop: the unknown byte alone, the command and parameter bytes, or the whole
+    /// command whose data is invalid.
+    pub len: usize,
+}
+
+/// What is wrong with a host command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandErrorKind {
+    /// A byte that no command starts with (MAN p.63–109).
+    UnknownCommand {
+        /// The byte.
+        byte: u8,
+    },
+    /// EXAMINE or CHANGE VALUE of a parameter number the manual does not define.
+    UnknownParameter {
+        /// `O` or `P`.
+        command: u8,
+        /// The parameter number.
+        number: u8,
+    },
+    /// CHANGE VALUE of a parameter that can only be examined (MAN p.110–111).
+    ReadOnlyParameter {
+        /// The parameter.
+        parameter: crate::command::Parameter,
+    },
+    /// Data outside what the manual allows for the command.
+    InvalidValue {
+        /// The command byte.
+        command: u8,
+        /// What is out of range.
+        what: &'static str,
+    },
+    /// A super-expanded prefix `A0` with an address outside 1..=126 (MAN p.98).
+    InvalidAddress {
+        /// The address byte.
+        byte: u8,
+    },
+}
+
+impl fmt::Display for CommandError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.kind {
+            CommandErrorKind::UnknownCommand { byte } => {
+                write!(f, "unknown command byte 0x{byte:02X}")
+            }
+            CommandErrorKind::UnknownParameter { command, number } => {
+                write!(
+                    f,
+                    "command 0x{command:02X} with undefined parameter {number}"
+                )
+            }
+            CommandErrorKind::ReadOnlyParameter { parameter } => {
+                write!(
+                    f,
+                    "CHANGE VALUE of read-only parameter {}",
+                    parameter.number()
+                )
+            }
+            CommandErrorKind::InvalidValue { command, what } => {
+                write!(f, "command 0x{command:02X}: {what}")
+            }
+            CommandErrorKind::InvalidAddress { byte } => {
+                write!(
+                    f,
+                    "super-expanded prefix with address {byte} outside 1..=126"
+                )
+            }
+        }?;
+        write!(f, " ({} bytes)", self.len)
+    }
+}
+
+impl std::error::Error for CommandError {}
+
+/// A name that is none of an option's names (see `RecordFormat::NAMES` and the like).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownName {
+    /// What was being named ("record format", "hemisphere", …).
+    pub what: &'static str,
+    /// The name given.
+    pub got: String,
+    /// Every valid name.
+    pub valid: Vec<&'static str>,
+}
+
+impl fmt::Display for UnknownName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "unknown {} {:?}: valid names are {}",
+            self.what,
+            self.got,
+            self.valid.join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownName {}
 
 /// How the Bird treats an error code (MAN p.136).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -7,8 +7,9 @@
 //!   group-mode address bytes, the 7-bit word packing and the phasing bit; records may
 //!   straddle reads; it resynchronises after corruption and counts what it dropped.
 //! - [`command`]: every host command of the reference as a typed [`Command`], encoded to a
-//!   small fixed array, with RS232-TO-FBB [`Address`] prefixes in normal, expanded and
-//!   super-expanded addressing; [`reply`]: typed EXAMINE replies.
+//!   small fixed array and decoded from bytes through one command table, with RS232-TO-FBB
+//!   [`Address`] prefixes in normal, expanded and super-expanded addressing; [`reply`]: typed
+//!   EXAMINE replies.
 //! - [`record`]: scaled values (nalgebra types), raw words, and [`Options`] — every disputed
 //!   protocol behaviour as one named field with the default of `fob-protocol.md` §16.
 //! - [`transport`] and [`flock`]: the [`Transport`] trait over the `serialport` crate (8N1,
@@ -67,6 +68,7 @@ pub mod command;
 pub mod emulator;
 pub mod error;
 pub mod flock;
+mod names;
 pub mod record;
 pub mod replay;
 pub mod reply;
@@ -74,7 +76,7 @@ pub mod transport;
 
 pub use codec::{BirdLayout, Decoder, Layout};
 pub use command::{Address, AddressingMode, Command, Hemisphere, Parameter, RecordFormat, Scale};
-pub use error::{DecodeError, DeviceError, Error, Result};
+pub use error::{CommandError, DecodeError, DeviceError, Error, Result, UnknownName};
 pub use flock::{Flock, Stream};
 pub use record::{Options, QuaternionConvention, Record, TimedRecord};
 pub use replay::Replay;

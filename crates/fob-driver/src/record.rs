@@ -11,9 +11,10 @@
 
 use std::time::Duration;
 
-use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Quaternion, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::command::{RecordFormat, Scale, angle_to_word, fraction_to_word, word_to_angle};
+use crate::names::names;
 
 /// How to read the Bird's quaternion (MAN p.92–93 is silent; `fob-protocol.md` §7.5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -25,6 +26,11 @@ pub enum QuaternionConvention {
     /// `(q0, q1, q2, q3)` is the sensor orientation itself (VRPN's current default).
     AsSensor,
 }
+
+names!(QuaternionConvention, "quaternion convention", {
+    Conjugate => "conjugate",
+    AsSensor => "as-sensor",
+});
 
 /// Which parameter-19 (addressing mode) replies to accept (`fob-protocol.md` §9, §17 item 9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -95,6 +101,15 @@ impl EulerAngles {
     /// The sensor orientation `R_s = Rz(A)·Ry(E)·Rx(R)` (MAN p.63, `fob-protocol.md` §7.3).
     pub fn rotation(&self) -> Rotation3<f64> {
         Rotation3::from_euler_angles(self.roll, self.elevation, self.azimuth)
+    }
+
+    /// The sensor pose (sensor → transmitter) with these angles at `position` (mm):
+    /// rotation `R_s`, translation `position`.
+    pub fn pose(&self, position: Vector3<f64>) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::from(position),
+            UnitQuaternion::from_rotation_matrix(&self.rotation()),
+        )
     }
 
     /// Angles of a sensor orientation (inverse of [`EulerAngles::rotation`]).

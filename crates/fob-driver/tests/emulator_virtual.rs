@@ -7,25 +7,22 @@ use std::time::Duration;
 
 use fob_driver::command::ReportRate;
 use fob_driver::emulator::{
-    Counter, Emulator, EmulatorConfig, NoiseModel, Pose, Scripted, Static, VirtualPort,
-    counter_index,
+    Counter, Emulator, EmulatorConfig, NoiseModel, Scripted, Static, VirtualPort, counter_index,
 };
 use fob_driver::record::EulerAngles;
 use fob_driver::{Error, Flock, Hemisphere, Options, RecordFormat, Scale, Transport};
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
 use support::hex;
 
 const IN: f64 = 25.4;
 
-fn section_15_4_pose() -> Pose {
-    Pose::new(
-        Vector3::new(12.0 * IN, -6.0 * IN, 3.0 * IN),
-        EulerAngles {
-            azimuth: 90f64.to_radians(),
-            elevation: 30f64.to_radians(),
-            roll: (-45f64).to_radians(),
-        },
-    )
+fn section_15_4_pose() -> Isometry3<f64> {
+    EulerAngles {
+        azimuth: 90f64.to_radians(),
+        elevation: 30f64.to_radians(),
+        roll: (-45f64).to_radians(),
+    }
+    .pose(Vector3::new(12.0 * IN, -6.0 * IN, 3.0 * IN))
 }
 
 fn standalone_port(motion: impl fob_driver::emulator::MotionSource + 'static) -> VirtualPort {
@@ -62,7 +59,7 @@ fn emulator_encoder_matches_section_15_4_vectors() {
         point_bytes(&mut port, RecordFormat::PositionQuaternion),
         hex("AA 15 2A 75 2A 05 73 23 46 1B 74 05 11 53")
     );
-    let mut port = standalone_port(Static(Pose::new(Vector3::zeros(), EulerAngles::default())));
+    let mut port = standalone_port(Static(EulerAngles::default().pose(Vector3::zeros())));
     assert_eq!(
         point_bytes(&mut port, RecordFormat::Quaternion),
         hex("FF 3F 00 00 00 00 00 00")
@@ -78,7 +75,7 @@ fn emulator_group_bytes_match_section_15_4() {
         } else {
             Vector3::new(1.0, 2.0, 3.0)
         };
-        Pose::new(p * IN, EulerAngles::default())
+        EulerAngles::default().pose(p * IN)
     });
     let mut cfg = EmulatorConfig::flock(3);
     cfg.units.remove(0); // Birds 2 and 3 only … on the master's port at address 2
@@ -98,7 +95,7 @@ fn emulator_group_bytes_match_section_15_4() {
             3 => Vector3::new(1.0, 2.0, 3.0),
             _ => Vector3::zeros(),
         };
-        Pose::new(p * IN, EulerAngles::default())
+        EulerAngles::default().pose(p * IN)
     });
     let mut cfg = EmulatorConfig::flock(3);
     cfg.units[0].sensor = false; // an ERC-like master without a sensor
@@ -164,10 +161,13 @@ fn every_format_standalone_round_trips_pose() {
         f.set_format(0, format).unwrap();
         let r = f.point().unwrap().remove(0).record;
         if let Some(p) = r.position {
-            assert!((p - pose.position).abs().max() < 0.12, "{format:?}");
+            assert!(
+                (p - pose.translation.vector).abs().max() < 0.12,
+                "{format:?}"
+            );
         }
         if let Some(q) = r.orientation {
-            assert!(q.angle_to(&pose.orientation) < 2e-3, "{format:?}");
+            assert!(q.angle_to(&pose.rotation) < 2e-3, "{format:?}");
         }
     }
 }
@@ -182,6 +182,28 @@ fn unknown_command_sets_error_6() {
     }
     f.check_error(0)
         .expect("reading the error register cleared it");
+}
+
+#[test]
+fn invalid_command_data_sets_error_6_and_the_next_command_works() {
+    // Each is rejected by the command table's decoder as a whole command (MAN p.137).
+    for bytes in [
+        "4C 01 00",    // hemisphere axis 1 (MAN p.76)
+        "50 03 02 00", // position scaling 2
+        "50 1D 00",    // report rate 0
+        "50 00",       // CHANGE of the status word, which can only be examined
+        "4F 1E",       // EXAMINE of undefined parameter 30
+        "73 06 00",    // METAL flag 6
+    ] {
+        let mut f = Flock::new(standalone_port(Counter), Options::default());
+        f.send_raw(&hex(bytes)).unwrap();
+        match f.check_error(0) {
+            Err(Error::Device(e)) => assert_eq!(e.code, 6, "{bytes}"),
+            other => panic!("{bytes}: {other:?}"),
+        }
+        // Nothing of the rejected command is left to swallow the next one.
+        assert_eq!(f.point().unwrap().len(), 1, "{bytes}");
+    }
 }
 
 #[test]
@@ -237,7 +259,7 @@ fn measurement_rate_change_is_followed() {
 
 #[test]
 fn hemisphere_flips_position_signs() {
-    let pose = Pose::new(Vector3::new(-100.0, 50.0, 20.0), EulerAngles::default());
+    let pose = EulerAngles::default().pose(Vector3::new(-100.0, 50.0, 20.0));
     let mut f = Flock::new(standalone_port(Static(pose)), Options::default());
     let p = f.point().unwrap()[0].record.position.unwrap();
     assert!(
@@ -247,14 +269,14 @@ fn hemisphere_flips_position_signs() {
     f.set_hemisphere(0, Hemisphere::Aft).unwrap();
     let p = f.point().unwrap()[0].record.position.unwrap();
     assert!(
-        (p - pose.position).abs().max() < 0.12,
+        (p - pose.translation.vector).abs().max() < 0.12,
         "aft hemisphere: {p}"
     );
 }
 
 #[test]
 fn scale_72_in_and_ert_144_in() {
-    let pose = Pose::new(Vector3::new(1500.0, 0.0, 0.0), EulerAngles::default());
+    let pose = EulerAngles::default().pose(Vector3::new(1500.0, 0.0, 0.0));
     let mut f = Flock::new(standalone_port(Static(pose)), Options::default());
     f.set_scale(0, Scale::Inches72).unwrap();
     let p = f.point().unwrap()[0].record.position.unwrap();
@@ -277,7 +299,7 @@ fn scale_72_in_and_ert_144_in() {
 
 #[test]
 fn noise_model_matches_manual_figures() {
-    let pose = Pose::new(Vector3::new(12.0 * IN, 0.0, 0.0), EulerAngles::default());
+    let pose = EulerAngles::default().pose(Vector3::new(12.0 * IN, 0.0, 0.0));
     let mut cfg = EmulatorConfig::standalone();
     cfg.noise = NoiseModel::manual();
     cfg.seed = 7;
@@ -333,11 +355,11 @@ fn reference_frame_angle_align_and_boresight() {
     let rf = UnitQuaternion::from_rotation_matrix(&frame.rotation());
     f.set_reference_frame(0, frame).unwrap();
     let q = f.point().unwrap()[0].record.orientation.unwrap();
-    assert!(q.angle_to(&(rf.inverse() * pose.orientation)) < 2e-3);
+    assert!(q.angle_to(&(rf.inverse() * pose.rotation)) < 2e-3);
     f.set_reference_frame(0, EulerAngles::default()).unwrap();
     f.set_angle_align(0, frame).unwrap();
     let q = f.point().unwrap()[0].record.orientation.unwrap();
-    assert!(q.angle_to(&(pose.orientation * rf.inverse())) < 2e-3);
+    assert!(q.angle_to(&(pose.rotation * rf.inverse())) < 2e-3);
     f.boresight(0).unwrap();
     let q = f.point().unwrap()[0].record.orientation.unwrap();
     assert!(
@@ -347,7 +369,7 @@ fn reference_frame_angle_align_and_boresight() {
     );
     f.boresight_remove(0).unwrap();
     let q = f.point().unwrap()[0].record.orientation.unwrap();
-    assert!(q.angle_to(&pose.orientation) < 2e-3);
+    assert!(q.angle_to(&pose.rotation) < 2e-3);
 }
 
 #[test]

@@ -5,7 +5,7 @@ mod support;
 
 use approx::assert_relative_eq;
 use fob_driver::codec::{decode_word, encode_record, encode_word};
-use fob_driver::command::{Change, ReportRate};
+use fob_driver::command::{Change, Decoded, ReportRate};
 use fob_driver::record::EulerAngles;
 use fob_driver::reply::{Reply, StatusWord};
 use fob_driver::{
@@ -14,15 +14,39 @@ use fob_driver::{
 };
 use support::{EPS_WORD, decode_all, hex};
 
-fn enc(c: Command) -> Vec<u8> {
-    c.encode().expect("encodes").as_slice().to_vec()
+/// The command decoded from `bytes` (no prefix), which it must take completely.
+fn dec(bytes: &[u8]) -> Command {
+    match Command::decode(bytes) {
+        Ok(Decoded::Complete { value, len }) if len == bytes.len() => value,
+        other => panic!("{bytes:02X?} decoded as {other:?}"),
+    }
 }
 
-fn enc_to(c: Command, a: u8) -> Vec<u8> {
-    c.encode_to(Some(Address::normal(a).unwrap()))
-        .expect("encodes")
-        .as_slice()
-        .to_vec()
+/// The manual's bytes of `c`, in both directions: `c` encodes to them and they decode to `c`.
+fn golden(c: Command, bytes: &str) {
+    let bytes = hex(bytes);
+    assert_eq!(c.encode().expect("encodes").as_slice(), bytes, "{c:?}");
+    assert_eq!(dec(&bytes), c, "{bytes:02X?}");
+}
+
+/// As [`golden`], for `c` sent with the prefix of unit `addr` in `mode`.
+fn golden_in(mode: AddressingMode, c: Command, addr: u8, bytes: &str) {
+    let bytes = hex(bytes);
+    let to = Address::new(mode, addr).unwrap();
+    assert_eq!(
+        c.encode_to(Some(to)).expect("encodes").as_slice(),
+        bytes,
+        "{c:?}"
+    );
+    let Ok(Decoded::Complete { value, len }) = Address::decode_prefix(&bytes, mode, true) else {
+        panic!("{bytes:02X?}: no prefix");
+    };
+    assert_eq!((value, dec(&bytes[len..])), (Some(to), c), "{bytes:02X?}");
+}
+
+/// [`golden_in`] in normal addressing.
+fn golden_to(c: Command, addr: u8, bytes: &str) {
+    golden_in(AddressingMode::Normal, c, addr, bytes);
 }
 
 #[test]
@@ -48,20 +72,11 @@ fn worked_example_decoder_man_p42() {
 
 #[test]
 fn prefixed_point_man_p99() {
-    assert_eq!(enc_to(Command::Point, 1), hex("F1 42"));
-    assert_eq!(enc_to(Command::Point, 2), hex("F2 42"));
-    let sup = |a| {
-        Command::Point
-            .encode_to(Some(
-                Address::new(AddressingMode::SuperExpanded, a).unwrap(),
-            ))
-            .unwrap()
-            .as_slice()
-            .to_vec()
-    };
-    assert_eq!(sup(1), hex("A0 01 42"));
-    assert_eq!(sup(2), hex("A0 02 42"));
-    assert_eq!(enc(Command::Point), hex("42"));
+    golden_to(Command::Point, 1, "F1 42");
+    golden_to(Command::Point, 2, "F2 42");
+    golden_in(AddressingMode::SuperExpanded, Command::Point, 1, "A0 01 42");
+    golden_in(AddressingMode::SuperExpanded, Command::Point, 2, "A0 02 42");
+    golden(Command::Point, "42");
 }
 
 #[test]
@@ -71,6 +86,23 @@ fn expanded_prefixes_man_p98() {
     assert_eq!(e(15), ([0xFF, 0], 1)); // address 15, not illegal (§16)
     assert_eq!(e(16), ([0xE0, 0], 1));
     assert_eq!(e(30), ([0xEE, 0], 1));
+    // And back: 0xFF is address 15 only under `expanded_ff_is_address_15` (§16).
+    let d = |b: &[u8], ff| Address::decode_prefix(b, AddressingMode::Expanded, ff);
+    let fifteen = Address::new(AddressingMode::Expanded, 15).unwrap();
+    assert_eq!(
+        d(&[0xFF, 0x42], true),
+        Ok(Decoded::Complete {
+            value: Some(fifteen),
+            len: 1
+        })
+    );
+    assert_eq!(
+        d(&[0xFF, 0x42], false),
+        Ok(Decoded::Complete {
+            value: None,
+            len: 0
+        })
+    );
     assert!(Address::new(AddressingMode::Normal, 15).is_err());
     assert!(Address::new(AddressingMode::Normal, 0).is_err());
     assert!(Address::new(AddressingMode::SuperExpanded, 127).is_err());
@@ -78,22 +110,16 @@ fn expanded_prefixes_man_p98() {
 
 #[test]
 fn change_value_examples_man() {
-    assert_eq!(enc(Command::Change(Change::AutoConfig(3))), hex("50 32 03")); // p.131
-    assert_eq!(
-        enc(Command::Change(Change::LineFrequency(50))),
-        hex("50 14 32")
-    ); // p.124
-    assert_eq!(
-        enc(Command::Change(Change::GroupMode(true))),
-        hex("50 23 01")
-    ); // VRPN
-    assert_eq!(
-        enc(Command::Change(Change::PositionScaling(Scale::Inches36))),
-        hex("50 03 00 00")
+    golden(Command::Change(Change::AutoConfig(3)), "50 32 03"); // p.131
+    golden(Command::Change(Change::LineFrequency(50)), "50 14 32"); // p.124
+    golden(Command::Change(Change::GroupMode(true)), "50 23 01"); // VRPN
+    golden(
+        Command::Change(Change::PositionScaling(Scale::Inches36)),
+        "50 03 00 00",
     ); // VRUI
-    assert_eq!(
-        enc(Command::Change(Change::PositionScaling(Scale::Inches72))),
-        hex("50 03 01 00")
+    golden(
+        Command::Change(Change::PositionScaling(Scale::Inches72)),
+        "50 03 01 00",
     );
     assert!(
         Command::Change(Change::PositionScaling(Scale::Inches144))
@@ -102,18 +128,26 @@ fn change_value_examples_man() {
     );
     // §12.1: 103.3 Hz → 26445 = 0x674D, LSB first.
     assert_eq!(
-        enc(Command::Change(Change::MeasurementRate(103.3))),
+        Command::Change(Change::MeasurementRate(103.3))
+            .encode()
+            .unwrap()
+            .as_slice(),
         hex("50 07 4D 67")
     );
-    // ASR: REFERENCE FRAME2 via param 24.
+    // Decoded, the word is the rate the Bird runs at: 26445 / 256 Hz (MAN p.117).
     assert_eq!(
-        enc(Command::Change(Change::ReferenceFrame2([0, i16::MIN, 0]))),
-        hex("50 18 00 00 00 80 00 00")
+        dec(&hex("50 07 4D 67")),
+        Command::Change(Change::MeasurementRate(26445.0 / 256.0))
     );
-    assert_eq!(enc(Command::Change(Change::ReportRate(3))), hex("50 1D 03"));
-    assert_eq!(
-        enc(Command::Change(Change::Hemisphere(Hemisphere::Upper))),
-        hex("50 16 0C 01")
+    // ASR: REFERENCE FRAME2 via param 24.
+    golden(
+        Command::Change(Change::ReferenceFrame2([0, i16::MIN, 0])),
+        "50 18 00 00 00 80 00 00",
+    );
+    golden(Command::Change(Change::ReportRate(3)), "50 1D 03");
+    golden(
+        Command::Change(Change::Hemisphere(Hemisphere::Upper)),
+        "50 16 0C 01",
     );
     assert!(Command::Change(Change::ReportRate(0)).encode().is_err());
 }
@@ -124,7 +158,7 @@ fn next_transmitter_man_p85() {
         address: 6,
         number: 2,
     };
-    assert_eq!(enc(c), hex("30 62"));
+    golden(c, "30 62");
     assert!(
         Command::NextTransmitter {
             address: 15,
@@ -173,22 +207,24 @@ fn command_bytes_table_section3() {
         (Command::Xon, "11"),
     ];
     for (c, bytes) in table {
-        assert_eq!(enc(*c), hex(bytes), "{c:?}");
+        golden(*c, bytes);
     }
     // ASR: ANGLE ALIGN2 to Bird 2, A = 0x3FFF, E = 0, R = 0x8000.
-    assert_eq!(
-        enc_to(Command::AngleAlign2([0x3FFF, 0, i16::MIN]), 2),
-        hex("F2 71 FF 3F 00 00 00 80")
+    golden_to(
+        Command::AngleAlign2([0x3FFF, 0, i16::MIN]),
+        2,
+        "F2 71 FF 3F 00 00 00 80",
     );
     // VRPN: format and hemisphere per Bird.
-    assert_eq!(
-        enc_to(Command::SetFormat(RecordFormat::PositionQuaternion), 3),
-        hex("F3 5D")
+    golden_to(
+        Command::SetFormat(RecordFormat::PositionQuaternion),
+        3,
+        "F3 5D",
     );
     // ANGLE ALIGN1 of zero angles: sin 0, cos 0 = 0x7FFF clamped (MAN p.66).
-    assert_eq!(
-        enc(Command::AngleAlign1(Command::sin_cos_words(0.0, 0.0, 0.0))),
-        hex("4A 00 00 FF 7F 00 00 FF 7F 00 00 FF 7F")
+    golden(
+        Command::AngleAlign1(Command::sin_cos_words(0.0, 0.0, 0.0)),
+        "4A 00 00 FF 7F 00 00 FF 7F 00 00 FF 7F",
     );
 }
 
@@ -197,7 +233,7 @@ fn offset_example_man_p86() {
     let s = Scale::Inches36;
     let w = [5.4, -2.1, 1.3].map(|inch| s.mm_to_word(inch * 25.4));
     assert_eq!(w.map(|x| x as u16), [0x1333, 0xF889, 0x049F]);
-    assert_eq!(enc(Command::Offset(w)), hex("4B 33 13 89 F8 9F 04"));
+    golden(Command::Offset(w), "4B 33 13 89 F8 9F 04");
 }
 
 #[test]

@@ -8,10 +8,10 @@ use std::time::Duration;
 
 use fob_driver::capture::{CaptureHeader, CaptureWriter, sidecar_path};
 use fob_driver::codec::Layout;
-use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, Pose, Scripted, VirtualPort};
+use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, Scripted, VirtualPort};
 use fob_driver::record::EulerAngles;
 use fob_driver::{Flock, Options, RecordFormat, Replay, TimedRecord, Transport};
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -26,22 +26,20 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 /// Slow sinusoids about a working point, different per Bird (shank, foot, stylus-like).
-fn motion() -> Scripted<impl FnMut(u8, Duration) -> Pose + Send> {
+fn motion() -> Scripted<impl FnMut(u8, Duration) -> Isometry3<f64> + Send> {
     Scripted(|bird: u8, t: Duration| {
         let s = t.as_secs_f64();
         let b = f64::from(bird);
-        Pose::new(
-            Vector3::new(
-                300.0 + 40.0 * (1.3 * s + b).sin(),
-                -120.0 + 60.0 * b,
-                150.0 + 25.0 * (0.7 * s).cos(),
-            ),
-            EulerAngles {
-                azimuth: (20.0 * b + 30.0 * (0.9 * s).sin()).to_radians(),
-                elevation: (15.0 * (1.1 * s + b).sin()).to_radians(),
-                roll: (-10.0 + 40.0 * (0.5 * s).sin()).to_radians(),
-            },
-        )
+        EulerAngles {
+            azimuth: (20.0 * b + 30.0 * (0.9 * s).sin()).to_radians(),
+            elevation: (15.0 * (1.1 * s + b).sin()).to_radians(),
+            roll: (-10.0 + 40.0 * (0.5 * s).sin()).to_radians(),
+        }
+        .pose(Vector3::new(
+            300.0 + 40.0 * (1.3 * s + b).sin(),
+            -120.0 + 60.0 * b,
+            150.0 + 25.0 * (0.7 * s).cos(),
+        ))
     })
 }
 

@@ -41,38 +41,10 @@ pub(crate) fn driver_error(error: &Error, context: &str) -> PyErr {
     }
 }
 
-/// The Python names of the record formats.
-const FORMAT_NAMES: [(&str, RecordFormat); 7] = [
-    ("position", RecordFormat::Position),
-    ("angles", RecordFormat::Angles),
-    ("matrix", RecordFormat::Matrix),
-    ("position/angles", RecordFormat::PositionAngles),
-    ("position/matrix", RecordFormat::PositionMatrix),
-    ("quaternion", RecordFormat::Quaternion),
-    ("position/quaternion", RecordFormat::PositionQuaternion),
-];
-
-/// The format of a Python format string.
+/// The format named by a Python string: the driver's kebab-case names (`FromStr`).
 fn record_format(name: &str) -> PyResult<RecordFormat> {
-    FORMAT_NAMES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|&(_, f)| f)
-        .ok_or_else(|| {
-            let names: Vec<String> = FORMAT_NAMES.iter().map(|(n, _)| format!("{n:?}")).collect();
-            PyValueError::new_err(format!(
-                "format must be one of {}, got {name:?}",
-                names.join(", ")
-            ))
-        })
-}
-
-/// The Python name of a format.
-fn format_name(format: RecordFormat) -> &'static str {
-    FORMAT_NAMES
-        .iter()
-        .find(|&&(_, f)| f == format)
-        .map_or("unknown", |&(n, _)| n)
+    name.parse()
+        .map_err(|e: fob_driver::UnknownName| PyValueError::new_err(format!("format: {e}")))
 }
 
 /// The scale of a `scale_inches=` value.
@@ -100,7 +72,7 @@ struct Counts {
 /// Attributes
 /// ----------
 /// format : str
-///     The record format, e.g. ``"position/angles"``.
+///     The record format, e.g. ``"position-angles"``.
 /// bird : ndarray of uint8, shape (N,)
 ///     The Bird's FBB address (0 standalone).
 /// time : ndarray, shape (N,), or None
@@ -208,7 +180,7 @@ impl Records {
             }
         }
         Ok(Self {
-            format: format_name(format),
+            format: format.name(),
             bird: birds.unbind(),
             time: timed.then(|| time.unbind()),
             position: format.has_position().then(|| position.unbind()),
@@ -292,8 +264,8 @@ fn to_python(
 ///     The bytes as received from the port: whole records, the first byte of each with its
 ///     phasing bit. Garbage between records is skipped and counted.
 /// format : str
-///     ``"position"``, ``"angles"``, ``"matrix"``, ``"position/angles"``,
-///     ``"position/matrix"``, ``"quaternion"`` or ``"position/quaternion"``.
+///     ``"position"``, ``"angles"``, ``"matrix"``, ``"position-angles"``,
+///     ``"position-matrix"``, ``"quaternion"`` or ``"position-quaternion"``.
 /// scale_inches : float, optional
 ///     The position full scale: 36 (default), 72 or 144 inches.
 /// group : bool, optional
@@ -369,7 +341,7 @@ pub(crate) fn decode_py(
         return Err(PyValueError::new_err(format!(
             "data ends inside a record: the last {trailing} bytes do not complete a {} record \
              ({} bytes); pass whole records",
-            format_name(format),
+            format.name(),
             layout.max_record_len()
         )));
     }
@@ -445,7 +417,7 @@ pub(crate) fn read_capture_py(py: Python<'_>, path: std::path::PathBuf) -> PyRes
 /// birds : int, optional
 ///     Birds to auto-configure on the port (default 0: a standalone Bird).
 /// format : str, optional
-///     The record format of every Bird (default ``"position/quaternion"``).
+///     The record format of every Bird (default ``"position-quaternion"``).
 /// timeout : float, optional
 ///     Seconds to wait for a reply or for the next streamed record (default 0.5).
 ///
@@ -460,7 +432,7 @@ pub(crate) fn read_capture_py(py: Python<'_>, path: std::path::PathBuf) -> PyRes
 /// --------
 /// >>> from dualeuler import fob
 /// >>> with fob.Emulator(birds=2, noise="none") as emulator:
-/// ...     with fob.Flock(emulator.path, birds=2, format="position/angles") as flock:
+/// ...     with fob.Flock(emulator.path, birds=2, format="position-angles") as flock:
 /// ...         batch = flock.stream(4)
 /// >>> sorted(batch), batch[1].position.shape
 /// ([1, 2], (2, 3))
@@ -530,7 +502,7 @@ impl PyFlock {
 #[pymethods]
 impl PyFlock {
     #[new]
-    #[pyo3(signature = (port, baudrate = 115_200, *, birds = 0, format = "position/quaternion", timeout = 0.5))]
+    #[pyo3(signature = (port, baudrate = 115_200, *, birds = 0, format = "position-quaternion", timeout = 0.5))]
     fn new(
         py: Python<'_>,
         port: String,

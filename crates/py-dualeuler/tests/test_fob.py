@@ -73,7 +73,7 @@ def test_capture_matches_independent_decoder() -> None:
     assert sorted(by_bird) == [1, 2, 3]
     rows = expected_rows()
     assert sum(len(r) for r in by_bird.values()) == len(rows) == 178
-    formats = {1: "position/angles", 2: "position/matrix", 3: "position/quaternion"}
+    formats = {1: "position-angles", 2: "position-matrix", 3: "position-quaternion"}
     for bird, records in by_bird.items():
         mine = [r for r in rows if int(r["bird"]) == bird]
         assert records.format == formats[bird]
@@ -118,7 +118,7 @@ def test_capture_as_str_path() -> None:
 def test_emulator_round_trip() -> None:
     with fob.Emulator(birds=3, noise="manual", seed=7) as emulator:
         assert emulator.path.startswith("/dev/")
-        with fob.Flock(emulator.path, birds=3, format="position/matrix") as flock:
+        with fob.Flock(emulator.path, birds=3, format="position-matrix") as flock:
             assert flock.port == emulator.path
             point = flock.point()
             assert isinstance(point, dict) and sorted(point) == [1, 2, 3]
@@ -126,7 +126,7 @@ def test_emulator_round_trip() -> None:
             assert isinstance(streamed, dict)
             assert sum(len(r) for r in streamed.values()) == 9
             for records in streamed.values():
-                assert records.format == "position/matrix"
+                assert records.format == "position-matrix"
                 assert records.rotation is not None and records.position is not None
                 assert records.rotation.shape == (len(records), 3, 3)
                 assert records.position.shape == (len(records), 3)
@@ -140,7 +140,7 @@ def test_emulator_round_trip() -> None:
 
 def test_emulator_standalone_iteration() -> None:
     with fob.Emulator(birds=0, noise="none") as emulator:
-        with fob.Flock(emulator.path, format="position/angles") as flock:
+        with fob.Flock(emulator.path, format="position-angles") as flock:
             got = [r for _, r in zip(range(3), flock, strict=False)]
     assert len(got) == 3
     for r in got:
@@ -148,7 +148,9 @@ def test_emulator_standalone_iteration() -> None:
 
 
 def test_wrong_format_string() -> None:
-    with pytest.raises(ValueError, match=r'format must be one of .*"position/angles".*got "pos"'):
+    with pytest.raises(
+        ValueError, match=r'unknown record format "pos": valid names are .*position-angles'
+    ):
         fob.decode(GOLDEN, "pos")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="scale_inches must be 36, 72 or 144"):
         fob.decode(GOLDEN, "position", scale_inches=40)

@@ -120,8 +120,10 @@ pub(super) fn run_emulate(args: &EmulateArgs) -> Result<(), CliError> {
 }
 
 pub(super) fn run_record(args: &RecordArgs) -> Result<(), CliError> {
-    let format = RecordFormat::from_name(&args.format)
-        .ok_or_else(|| CliError::Argument(format!("unknown record format {:?}", args.format)))?;
+    let format: RecordFormat = args
+        .format
+        .parse()
+        .map_err(|e: fob_driver::UnknownName| CliError::Argument(e.to_string()))?;
     let port = |source| CliError::Port {
         path: args.port.clone(),
         source,

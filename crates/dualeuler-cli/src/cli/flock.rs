@@ -130,15 +130,14 @@ pub(super) fn run_examine(args: &ConnectArgs) -> Result<(), CliError> {
 
 /// `dualeuler stream`: records as CSV on stdout until `--count` or the end of the stream.
 pub(super) fn run_stream(args: &StreamArgs) -> Result<(), CliError> {
-    let format = RecordFormat::from_name(&args.format)
-        .ok_or_else(|| CliError::Argument(format!("unknown record format {:?}", args.format)))?;
-    let hemisphere = match &args.hemisphere {
-        Some(h) => Some(
-            Hemisphere::from_name(h)
-                .ok_or_else(|| CliError::Argument(format!("unknown hemisphere {h:?}")))?,
-        ),
-        None => None,
-    };
+    let argument = |e: fob_driver::UnknownName| CliError::Argument(e.to_string());
+    let format: RecordFormat = args.format.parse().map_err(argument)?;
+    let hemisphere: Option<Hemisphere> = args
+        .hemisphere
+        .as_deref()
+        .map(str::parse)
+        .transpose()
+        .map_err(argument)?;
     let port = |source| CliError::Port {
         path: args.connect.port.clone(),
         source,

@@ -69,7 +69,7 @@ use dualeuler_core::{
     FitReference, FrameStatus, ORTHOGONALITY_TOLERANCE, Sequence, compose, extract_batch,
 };
 use fob_driver::capture::Sidecar;
-use fob_driver::emulator::{Emulator, EmulatorConfig, MotionSource, NoiseModel, Pose, VirtualPort};
+use fob_driver::emulator::{Emulator, EmulatorConfig, MotionSource, NoiseModel, VirtualPort};
 use fob_driver::{Flock, Options, RecordFormat, Replay};
 use nalgebra::{
     Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector4,
@@ -382,13 +382,6 @@ struct StudyMotion {
     state: Arc<Mutex<PhaseState>>,
 }
 
-fn pose_of(iso: &Isometry3<f64>) -> Pose {
-    Pose {
-        position: iso.translation.vector,
-        orientation: iso.rotation,
-    }
-}
-
 impl StudyMotion {
     fn stylus(&self, k: usize) -> Isometry3<f64> {
         let points = self.subject.digitised_points();
@@ -417,21 +410,21 @@ impl StudyMotion {
 }
 
 impl MotionSource for StudyMotion {
-    fn pose(&mut self, bird: u8, cycle: u64, _: Duration) -> Pose {
+    fn pose(&mut self, bird: u8, cycle: u64, _: Duration) -> Isometry3<f64> {
         let (phase, k) = {
             let mut s = self.state.lock().unwrap_or_else(PoisonError::into_inner);
             let start = *s.start.get_or_insert(cycle);
             (s.phase, cycle.saturating_sub(start) as usize)
         };
         match (bird, phase) {
-            (SHANK_BIRD, _) => pose_of(&self.subject.shank_sensor),
-            (FOOT_BIRD, Phase::Digitise) => pose_of(&self.subject.foot_sensor),
+            (SHANK_BIRD, _) => self.subject.shank_sensor,
+            (FOOT_BIRD, Phase::Digitise) => self.subject.foot_sensor,
             (FOOT_BIRD, Phase::Trial(script)) => {
                 let relative = compose_truth(&script.truth(k as f64 / RATE_HZ));
-                pose_of(&(self.shank * relative * self.foot_sensor_in_foot))
+                self.shank * relative * self.foot_sensor_in_foot
             }
-            (_, Phase::Digitise) => pose_of(&self.stylus(k)),
-            (_, Phase::Trial(_)) => pose_of(&self.subject.stylus_parked),
+            (_, Phase::Digitise) => self.stylus(k),
+            (_, Phase::Trial(_)) => self.subject.stylus_parked,
         }
     }
 }

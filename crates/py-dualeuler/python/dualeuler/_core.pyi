@@ -198,10 +198,10 @@ _Format = Literal[
     "position",
     "angles",
     "matrix",
-    "position/angles",
-    "position/matrix",
+    "position-angles",
+    "position-matrix",
     "quaternion",
-    "position/quaternion",
+    "position-quaternion",
 ]
 
 @final
@@ -246,7 +246,7 @@ class Flock:
         baudrate: int = 115200,
         *,
         birds: int = 0,
-        format: _Format = "position/quaternion",
+        format: _Format = "position-quaternion",
         timeout: float = 0.5,
     ) -> Flock: ...
     @property

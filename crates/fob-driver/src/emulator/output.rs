@@ -1,0 +1,135 @@
+//! The emulated flock's output: measured poses (noise, reference frame, alignment, offset,
+//! hemisphere), their records, and bytes paced at the baud rate (MAN p.40–97).
+
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Translation3, Vector3};
+
+use super::Emulator;
+use crate::codec::encode_record;
+use crate::record::pose_words;
+use crate::transport::byte_time;
+
+impl Emulator {
+    /// The records a POINT to `addr` (or a stream cycle) produces at cycle `k`.
+    pub(super) fn emit_records(&mut self, addr: u8, k: u64, now: Duration) {
+        if !self.configured {
+            // Not documented (§18 q2): an unconfigured flock stays silent.
+            return;
+        }
+        let port = self.port_address();
+        let indices: Vec<usize> = if self.group && addr == port {
+            (0..self.units.len())
+                .filter(|&j| self.units[j].cfg.sensor && self.running(&self.units[j]))
+                .collect()
+        } else {
+            self.unit_index(addr).into_iter().collect()
+        };
+        let mut bytes = Vec::with_capacity(40 * indices.len());
+        for j in indices {
+            self.record(j, k, &mut bytes);
+        }
+        self.emit(&bytes, now);
+    }
+
+    pub(super) fn measure(&mut self, j: usize, k: u64) -> Isometry3<f64> {
+        let t = self.cycle_time(k);
+        let u = &self.units[j];
+        if let (true, Some(p)) = (self.asleep, u.frozen) {
+            // SLEEP: the transmitter is off, the Bird answers with frozen data (MAN p.100).
+            return p;
+        }
+        let addr = u.cfg.address;
+        let truth = self.motion.pose(addr, k, t);
+        let measured = self
+            .config
+            .noise
+            .measure(&truth, &self.units[j].bias, &mut self.rng);
+        let u = &mut self.units[j];
+        let mut p = measured.translation.vector;
+        let q = measured.rotation;
+        // REFERENCE FRAME rotates the orientation reference (positions too if parameter 17
+        // is set); ANGLE ALIGN removes the sensor's misalignment (MAN p.65, p.94, p.122).
+        let q = u.reference.inverse() * q * u.align.inverse();
+        if u.xyz_reference {
+            p = u.reference.inverse() * p;
+        }
+        // OFFSET: positions of a point fixed on the sensor (MAN p.86).
+        let o = Vector3::new(
+            u.scale.word_to_mm(u.offset[0]),
+            u.scale.word_to_mm(u.offset[1]),
+            u.scale.word_to_mm(u.offset[2]),
+        );
+        p += q * o;
+        // Hemisphere: the selected component carries the hemisphere's sign (MAN p.76).
+        let (axis, sign) = u.hemisphere.axis_sign();
+        if sign * p[axis] < 0.0 {
+            p = -p;
+        }
+        let pose = Isometry3::from_parts(Translation3::from(p), q);
+        u.frozen = Some(pose);
+        pose
+    }
+
+    pub(super) fn record(&mut self, j: usize, k: u64, out: &mut Vec<u8>) {
+        let pose = self.measure(j, k);
+        let metal = self.metal_value(j);
+        let u = &self.units[j];
+        let words = pose_words(
+            u.format,
+            &pose.translation.vector,
+            &pose.rotation,
+            u.scale,
+            &self.config.options,
+        );
+        encode_record(
+            words.as_slice(),
+            u.button_mode.then_some(self.config.button),
+            (u.metal[0] != 0).then_some(metal),
+            self.group.then_some(u.cfg.address),
+            out,
+        );
+    }
+
+    pub(super) fn emit(&mut self, bytes: &[u8], now: Duration) {
+        if self.reset_held || (self.xoff && !bytes.is_empty()) {
+            return;
+        }
+        let bt = byte_time(self.config.baud);
+        self.line_free = self.line_free.max(now);
+        for &b in bytes {
+            self.line_free += bt;
+            self.out.push_back((self.line_free, b));
+        }
+    }
+
+    /// Bytes whose last bit has left the line by `now`.
+    pub fn take_output(&mut self, now: Duration, out: &mut Vec<u8>) {
+        self.tick(now);
+        if self.dtr_low {
+            return;
+        }
+        while let Some(&(t, b)) = self.out.front() {
+            if t > now {
+                break;
+            }
+            out.push(b);
+            self.out.pop_front();
+        }
+    }
+
+    /// When the next queued byte finishes on the line, if any.
+    pub fn next_output(&self) -> Option<Duration> {
+        if self.dtr_low {
+            return None;
+        }
+        self.out.front().map(|&(t, _)| t)
+    }
+
+    /// Discard queued output (the host flushed its input and the line carried nothing).
+    pub fn drop_output_until(&mut self, now: Duration) {
+        while self.out.front().is_some_and(|&(t, _)| t <= now) {
+            self.out.pop_front();
+        }
+    }
+}

@@ -1,0 +1,68 @@
+//! One spelling of each option name: every value prints as its kebab-case name and parses
+//! back from it; anything else is a typed error naming every valid name.
+
+use fob_driver::{Hemisphere, QuaternionConvention, RecordFormat, UnknownName};
+use std::fmt::Display;
+use std::str::FromStr;
+
+fn check<T>(names: &[(T, &str)], expected: &[&str])
+where
+    T: Copy + PartialEq + std::fmt::Debug + Display + FromStr<Err = UnknownName>,
+{
+    let got: Vec<&str> = names.iter().map(|&(_, n)| n).collect();
+    assert_eq!(got, expected);
+    for &(value, name) in names {
+        assert_eq!(value.to_string(), name);
+        assert_eq!(name.parse::<T>(), Ok(value));
+    }
+    // The old Python spelling and other case are no names.
+    for bad in ["position/angles", "Forward", "", "as_sensor"] {
+        let e = bad.parse::<T>().unwrap_err();
+        assert_eq!(e.got, bad);
+        assert_eq!(e.valid, expected);
+        let message = e.to_string();
+        assert!(expected.iter().all(|n| message.contains(n)), "{message}");
+    }
+}
+
+#[test]
+fn record_formats_are_kebab_case() {
+    // The names of the capture sidecars (`capture.rs`) and the manual's format names.
+    check(
+        RecordFormat::NAMES,
+        &[
+            "position",
+            "angles",
+            "matrix",
+            "position-angles",
+            "position-matrix",
+            "quaternion",
+            "position-quaternion",
+        ],
+    );
+    assert_eq!(RecordFormat::NAMES.len(), RecordFormat::ALL.len());
+}
+
+#[test]
+fn hemispheres_are_kebab_case() {
+    check(
+        Hemisphere::NAMES,
+        &["forward", "aft", "lower", "upper", "right", "left"],
+    );
+    assert_eq!(Hemisphere::NAMES.len(), Hemisphere::ALL.len());
+}
+
+#[test]
+fn quaternion_conventions_are_kebab_case() {
+    check(QuaternionConvention::NAMES, &["conjugate", "as-sensor"]);
+}
+
+#[test]
+fn unknown_name_says_what_and_lists_the_names() {
+    let e = "pos".parse::<RecordFormat>().unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unknown record format \"pos\": valid names are position, angles, matrix, \
+         position-angles, position-matrix, quaternion, position-quaternion"
+    );
+}
