@@ -6,7 +6,7 @@
 #     pseudo-terminal through the real serial path, fitted with the closed form and the paper's
 #     SQP estimator, beside the paper's values;
 #  2. the ankle study of Sections 3.2-4 from the bundled captures (crates/dualeuler-studies/data/ankle/): Fig. 5 and
-#     Fig. 6 as PNG (matplotlib, from the project's venv) and the CSV, in out/ankle/.
+#     Fig. 6 as PNG (drawn in-process) and the CSV, in out/ankle/.
 # Arguments replace the default commands, e.g. `scripts/run.sh demo` or
 # `scripts/run.sh gimbal --noise none`.
 set -euo pipefail
@@ -18,5 +18,5 @@ if [ "$#" -gt 0 ]; then
 else
     run gimbal --noise manual --seed 1
     echo
-    run ankle --out out/ankle --python "$(scripts/venv.sh)"
+    run ankle --out out/ankle
 fi

@@ -81,7 +81,7 @@ pub enum Command {
     Replay(ReplayArgs),
     /// The ankle study (Sections 3.2–4): landmarks by stylus pivoting, three
     /// dorsiflexion–plantarflexion trials through the Flock, the ZYX dual Euler angles of the
-    /// foot relative to the shank as a CSV and Figs. 5–6 as PNG (matplotlib). Default input:
+    /// foot relative to the shank as a CSV and Figs. 5–6 as PNG. Default input:
     /// the embedded captures (data/ankle, recorded through the emulator with the manual's
     /// noise); --captures reads a study directory, --record makes a new one first.
     Ankle(AnkleArgs),
@@ -248,9 +248,6 @@ pub struct AnkleArgs {
     /// Directory for the CSV and the figures.
     #[arg(long, default_value = "ankle-out")]
     pub out: PathBuf,
-    /// Python with matplotlib for the figures (scripts/venv.sh prints one).
-    #[arg(long, default_value = "python3")]
-    pub python: PathBuf,
     /// Write the CSV only.
     #[arg(long)]
     pub no_figures: bool,
@@ -884,8 +881,7 @@ fn run_ankle(args: &AnkleArgs) -> Result<(), CliError> {
         println!("wrote {}", csv.display());
         return Ok(());
     }
-    let out = figures::write_ankle_outputs(&result, &args.out, &args.python)
-        .map_err(CliError::Figures)?;
+    let out = figures::write_ankle_outputs(&result, &args.out).map_err(CliError::Figures)?;
     println!(
         "wrote {}, {} (Fig. 5) and {} (Fig. 6)",
         out.csv.display(),
