@@ -3,11 +3,12 @@
 //! The files mirror the Python surface: [`dual`] (`Dual`), [`kinematics`] (`compose`,
 //! `dual_matrix`, `rigid_motion`, `screw_axis`), [`extraction`] (`extract`, `Extraction`),
 //! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`fob`] (`dualeuler.fob`:
-//! the Flock of Birds driver), [`convert`] (array-likes in and out) and [`error`] (the
-//! exception classes). Binding decisions: `README.md`.
+//! the Flock of Birds driver), [`command`] (`main`: the `dualeuler` command line),
+//! [`convert`] (array-likes in and out) and [`error`] (the exception classes). Binding decisions: `README.md`.
 
 use pyo3::prelude::*;
 
+mod command;
 mod convert;
 mod dual;
 mod error;
@@ -22,6 +23,8 @@ mod pipeline;
 mod _core {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::command::main_py;
     #[pymodule_export]
     use crate::dual::PyDual;
     #[pymodule_export]

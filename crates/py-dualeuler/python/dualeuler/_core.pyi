@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "main",
     "Dual",
     "dual_euler_angles",
     "FlockError",
@@ -304,3 +305,6 @@ def screw_axis(
     degrees: bool = False,
     tolerance: float = ...,
 ) -> tuple[_Floats, _Floats, _Floats, _Floats, _Floats]: ...
+
+# the `dualeuler` command line on argv (program name first); returns its exit code
+def main(argv: list[str]) -> int: ...
