@@ -149,7 +149,7 @@ fn fig6_shows_the_coupling_with_the_rotation_about_z() {
 fn decode(path: &Path) -> (u32, u32, Vec<u8>, usize) {
     let bytes = std::fs::read(path).unwrap();
     assert!(
-        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 20_000,
         "{}",
         path.display()
     );
