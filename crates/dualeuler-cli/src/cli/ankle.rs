@@ -42,9 +42,6 @@ pub struct AnkleArgs {
     /// Directory for the CSV and the figures.
     #[arg(long, default_value = "ankle-out")]
     pub out: PathBuf,
-    /// Python with matplotlib for the figures (scripts/venv.sh prints one).
-    #[arg(long, default_value = "python3")]
-    pub python: PathBuf,
     /// Write the CSV only.
     #[arg(long)]
     pub no_figures: bool,
@@ -117,8 +114,7 @@ pub(super) fn run_ankle(args: &AnkleArgs) -> Result<(), CliError> {
         println!("wrote {}", csv.display());
         return Ok(());
     }
-    let out = figures::write_ankle_outputs(&result, &args.out, &args.python)
-        .map_err(CliError::Figures)?;
+    let out = figures::write_ankle_outputs(&result, &args.out).map_err(CliError::Figures)?;
     println!(
         "wrote {}, {} (Fig. 5) and {} (Fig. 6)",
         out.csv.display(),

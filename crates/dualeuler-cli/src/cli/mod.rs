@@ -86,7 +86,7 @@ pub enum Command {
     Stream(StreamArgs),
     /// The ankle study (Sections 3.2–4): landmarks by stylus pivoting, three
     /// dorsiflexion–plantarflexion trials through the Flock, the ZYX dual Euler angles of the
-    /// foot relative to the shank as a CSV and Figs. 5–6 as PNG (matplotlib). Default input:
+    /// foot relative to the shank as a CSV and Figs. 5–6 as PNG. Default input:
     /// the embedded captures (data/ankle, recorded through the emulator with the manual's
     /// noise); --captures reads a study directory, --record makes a new one first.
     Ankle(AnkleArgs),
