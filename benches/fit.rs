@@ -6,7 +6,7 @@
 //!   (`extract_each`);
 //! - `closed_form/frame+ZYX`: one fused loop, fit and extraction per frame;
 //! - `sqp/*`: the paper's SQP per frame (from the closed form), with and without the escape
-//!   descents, and for reference one clarabel set-up + solve of a subproblem-sized QP.
+//!   descents, one reused [`SqpSolver`] (set up on its first fit), then its profile.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -14,7 +14,7 @@ use std::time::Duration;
 mod support;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dualeuler::sqp::{Escape, SqpOptions, fit_paper};
+use dualeuler::sqp::{Escape, SqpOptions, SqpSolver};
 use dualeuler_core::{
     BatchOutput, ExtractOptions, FitOptions, FitReference, FrameStatus, Sequence, extract,
     extract_each,
@@ -144,11 +144,12 @@ fn sqp(c: &mut Criterion) {
             escape,
             ..SqpOptions::default()
         };
+        let mut solver = SqpSolver::new(options);
         group.bench_function(name, |b| {
             b.iter(|| {
                 let mut sum = 0.0;
                 for frame in black_box(&current).chunks_exact(MARKERS) {
-                    sum += fit_paper(&reference, frame, &options).unwrap().objective;
+                    sum += solver.fit(&reference, frame).unwrap().objective;
                 }
                 black_box(sum)
             });
@@ -160,42 +161,34 @@ fn sqp(c: &mut Criterion) {
     }
 }
 
-/// Where the time goes: the reports' own profile over the bench's frames.
+/// Where the time goes: the solver's profile over the bench's frames (after one unprofiled
+/// pass, so the clarabel set-up is not counted, as in the timed loops).
 #[inline(never)] // a symbol of its own for callgrind (`--toggle-collect=fit::profile`)
 fn profile(reference: &[Vector3<f64>], current: &[Vector3<f64>], escape: Escape) {
-    let options = SqpOptions {
+    let mut solver = SqpSolver::new(SqpOptions {
         escape,
         ..SqpOptions::default()
-    };
-    let frames = current.len() / MARKERS;
-    let (mut setup, mut update, mut solve, mut total, mut its, mut qp_its) = (
-        Duration::ZERO,
-        Duration::ZERO,
-        Duration::ZERO,
-        Duration::ZERO,
-        0,
-        0,
-    );
-    for frame in current.chunks_exact(MARKERS) {
-        let r = fit_paper(reference, frame, &options).unwrap();
-        setup += r.timings.qp_setup;
-        update += r.timings.qp_update;
-        solve += r.timings.qp_solve;
-        total += r.timings.total;
-        its += r.iterations;
-        qp_its += r.qp_iterations;
+    });
+    for profiled in [false, true] {
+        solver.set_profiling(profiled);
+        for frame in current.chunks_exact(MARKERS) {
+            solver.fit(reference, frame).unwrap();
+        }
     }
-    let per = |d: Duration| d.as_secs_f64() * 1e6 / frames as f64;
+    let p = solver.profile();
+    let per = |d: Duration| d.as_secs_f64() * 1e6 / p.fits as f64;
     println!(
-        "sqp profile ({escape:?}, {frames} frames): {:.2} SQP iterations and {:.1} clarabel iterations per frame; \
-         per frame {:.1} µs total = clarabel set-up {:.1} + data update {:.1} + solve {:.1} + rest {:.1}",
-        its as f64 / frames as f64,
-        qp_its as f64 / frames as f64,
-        per(total),
-        per(setup),
-        per(update),
-        per(solve),
-        per(total) - per(setup) - per(update) - per(solve),
+        "sqp profile ({escape:?}, {} frames): {:.2} SQP iterations and {:.1} clarabel iterations per frame; \
+         per frame {:.1} µs total = clarabel set-up {:.1} + data update {:.1} + solve {:.1} + screening {:.1} + own algebra {:.1}",
+        p.fits,
+        p.iterations as f64 / p.fits as f64,
+        p.qp_iterations as f64 / p.fits as f64,
+        per(p.total),
+        per(p.qp_setup),
+        per(p.qp_update),
+        per(p.qp_solve),
+        per(p.screening),
+        per(p.algebra()),
     );
 }
 

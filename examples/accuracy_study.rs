@@ -16,7 +16,7 @@
 //!
 //! Prints a Markdown table (the one in `docs/accuracy.md`).
 
-use dualeuler::sqp::{SqpOptions, fit_paper};
+use dualeuler::sqp::{SqpOptions, SqpSolver};
 use dualeuler_core::{FitOptions, fit_frame};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -102,7 +102,7 @@ fn main() {
         "| noise (mm) | cluster | unit | method | rotation error (°) | translation error (mm) | centroid error (mm) | blunders (> 10°) |"
     );
     println!("|---|---|---|---|---|---|---|---|");
-    let paper_options = SqpOptions::default();
+    let mut paper_solver = SqpSolver::new(SqpOptions::default());
     let mut not_converged = std::collections::BTreeMap::new();
     for noise in [0.0, 0.5, 2.0] {
         for (place, offset) in [
@@ -133,7 +133,7 @@ fn main() {
                         &truth_t,
                         &c0,
                     );
-                    let p = fit_paper(&r0s, &rs, &paper_options).expect("paper");
+                    let p = paper_solver.fit(&r0s, &rs).expect("paper");
                     if !p.status.is_converged() {
                         *not_converged
                             .entry(format!("{noise} mm, {place}, {unit}: {:?}", p.status))

@@ -1,7 +1,7 @@
 //! The paper's SQP estimator (conventions §7 `paper`) against scipy's SLSQP on the same J and
 //! constraints, from the closed form and from a cold start, and its statuses and errors.
 
-use dualeuler::sqp::{SqpError, SqpOptions, SqpStatus, fit_paper, fit_paper_from, paper_objective};
+use dualeuler::sqp::{SqpError, SqpOptions, SqpProfile, SqpSolver, SqpStatus, paper_objective};
 use dualeuler_core::{DualMatrix3, FitError, FitOptions, fit_frame};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
@@ -66,8 +66,9 @@ fn scipy_frames() -> Vec<Frame> {
 fn reaches_scipy_best_from_the_closed_form_on_every_frame() {
     let frames = scipy_frames();
     assert_eq!(frames.len(), 48);
+    let mut solver = SqpSolver::new(SqpOptions::default());
     for (k, f) in frames.iter().enumerate() {
-        let fit = fit_paper(&f.reference, &f.current, &SqpOptions::default()).unwrap();
+        let fit = solver.fit(&f.reference, &f.current).unwrap();
         assert_eq!(fit.status, SqpStatus::Converged, "frame {k}: {fit:?}");
         assert!(
             fit.objective <= f.j_best * (1.0 + EPS_J),
@@ -88,15 +89,12 @@ fn reaches_scipy_best_from_the_closed_form_on_every_frame() {
 fn cold_start_converges_on_every_frame_and_beats_scipy() {
     let frames = scipy_frames();
     let (mut ours, mut scipy) = (0, 0);
+    let mut solver = SqpSolver::new(SqpOptions::default());
     for (k, f) in frames.iter().enumerate() {
-        let warm = fit_paper(&f.reference, &f.current, &SqpOptions::default()).unwrap();
-        let cold = fit_paper_from(
-            &f.reference,
-            &f.current,
-            &DualMatrix3::identity(),
-            &SqpOptions::default(),
-        )
-        .unwrap();
+        let warm = solver.fit(&f.reference, &f.current).unwrap();
+        let cold = solver
+            .fit_from(&f.reference, &f.current, &DualMatrix3::identity())
+            .unwrap();
         assert_eq!(cold.status, SqpStatus::Converged, "frame {k}");
         assert!(
             cold.objective >= warm.objective * (1.0 - EPS_J),
@@ -116,6 +114,7 @@ fn cold_start_converges_on_many_random_frames() {
     let (mut reached, mut total) = (0, 0);
     // 150 frames in release builds, fewer in (slow) debug builds
     let frames = if cfg!(debug_assertions) { 24 } else { 150 };
+    let mut solver = SqpSolver::new(SqpOptions::default());
     for k in 0..frames {
         let markers = 3 + k % 6;
         let offset = if k % 2 == 0 {
@@ -131,18 +130,14 @@ fn cold_start_converges_on_many_random_frames() {
             .iter()
             .map(|p| r * p + t + rng.vector(noise))
             .collect();
-        let warm = match fit_paper(&reference, &current, &SqpOptions::default()) {
+        let warm = match solver.fit(&reference, &current) {
             Ok(w) => w,
             Err(SqpError::Fit(FitError::Collinear { .. })) => continue,
             Err(e) => panic!("{e}"),
         };
-        let cold = fit_paper_from(
-            &reference,
-            &current,
-            &DualMatrix3::identity(),
-            &SqpOptions::default(),
-        )
-        .unwrap();
+        let cold = solver
+            .fit_from(&reference, &current, &DualMatrix3::identity())
+            .unwrap();
         assert!(
             warm.status.is_converged() && cold.status.is_converged(),
             "frame {k}"
@@ -182,7 +177,9 @@ fn iteration_limit_is_a_status() {
         max_iterations: 1,
         ..SqpOptions::default()
     };
-    let fit = fit_paper_from(&f.reference, &f.current, &DualMatrix3::identity(), &options).unwrap();
+    let fit = SqpSolver::new(options)
+        .fit_from(&f.reference, &f.current, &DualMatrix3::identity())
+        .unwrap();
     assert_eq!(fit.status, SqpStatus::IterationLimit);
     assert_eq!(fit.iterations, 1);
     // the returned point is still exactly a proper dual rotation
@@ -192,14 +189,14 @@ fn iteration_limit_is_a_status() {
 #[test]
 fn invalid_input_is_an_error() {
     let f = &scipy_frames()[0];
-    let o = SqpOptions::default();
+    let mut solver = SqpSolver::new(SqpOptions::default());
     assert_eq!(
-        fit_paper(&f.reference[..2], &f.current[..2], &o),
+        solver.fit(&f.reference[..2], &f.current[..2]),
         Err(SqpError::Fit(FitError::TooFewMarkers { needed: 3, got: 2 }))
     );
     let bad = DualMatrix3::from_real_and_dual(Matrix3::repeat(f64::NAN), Matrix3::zeros());
     assert_eq!(
-        fit_paper_from(&f.reference, &f.current, &bad, &o),
+        solver.fit_from(&f.reference, &f.current, &bad),
         Err(SqpError::StartNotFinite)
     );
     let e = SqpError::from(FitError::ZeroWeights);
@@ -208,10 +205,74 @@ fn invalid_input_is_an_error() {
     missing[0] = Vector3::repeat(f64::NAN);
     // three markers left: fitted from those
     assert!(
-        fit_paper(&f.reference, &missing, &o)
+        solver
+            .fit(&f.reference, &missing)
             .unwrap()
             .status
             .is_converged()
+    );
+}
+
+/// A solver reused over frames (clarabel set up once, its data updated in place) gives a
+/// fresh solver's results to the tolerances: the same minimum and motion.
+#[test]
+fn a_reused_solver_agrees_with_fresh_ones() {
+    let mut reused = SqpSolver::new(SqpOptions::default());
+    for (k, f) in scipy_frames().iter().enumerate() {
+        let again = reused.fit(&f.reference, &f.current).unwrap();
+        let fresh = SqpSolver::new(SqpOptions::default())
+            .fit(&f.reference, &f.current)
+            .unwrap();
+        assert!(again.status.is_converged() && fresh.status.is_converged());
+        assert!(
+            (again.objective - fresh.objective).abs() <= EPS_J * fresh.objective.max(1e-300),
+            "frame {k}: {} {}",
+            again.objective,
+            fresh.objective
+        );
+        assert!(
+            (again.rotation() - fresh.rotation()).amax() <= EPS_RECOVER,
+            "frame {k}"
+        );
+    }
+}
+
+/// The profile counts only the fits made with profiling on, and its counts are the reports'.
+#[test]
+fn profile_sums_the_profiled_fits() {
+    let frames = scipy_frames();
+    let mut solver = SqpSolver::new(SqpOptions::default());
+    solver
+        .fit(&frames[0].reference, &frames[0].current)
+        .unwrap();
+    assert_eq!(*solver.profile(), SqpProfile::default());
+    solver.set_profiling(true);
+    let (mut iterations, mut qp_iterations) = (0, 0);
+    for f in &frames[1..6] {
+        let report = solver.fit(&f.reference, &f.current).unwrap();
+        iterations += report.iterations;
+        qp_iterations += u64::from(report.qp_iterations);
+    }
+    let error = solver.fit(&frames[0].reference[..2], &frames[0].current[..2]);
+    assert!(error.is_err());
+    solver.set_profiling(false);
+    solver
+        .fit(&frames[6].reference, &frames[6].current)
+        .unwrap();
+    let p = *solver.profile();
+    assert_eq!(
+        (p.fits, p.iterations, p.qp_iterations),
+        (6, iterations, qp_iterations)
+    );
+    assert!(iterations > 0);
+    // set up on the first (unprofiled) fit, so only updates and solves are timed
+    assert_eq!(p.qp_setup, std::time::Duration::ZERO);
+    assert!(p.qp_solve > std::time::Duration::ZERO && p.qp_update > std::time::Duration::ZERO);
+    assert!(p.screening > std::time::Duration::ZERO);
+    assert!(p.total >= p.qp_update + p.qp_solve + p.screening);
+    assert_eq!(
+        p.algebra(),
+        p.total - p.qp_update - p.qp_solve - p.screening
     );
 }
 
@@ -255,7 +316,7 @@ proptest! {
         let Ok(cf) = fit_frame(&reference, &current, None, None, &FitOptions::default()) else {
             return Ok(()); // too thin a random cloud: covered by the core's tests
         };
-        let paper = fit_paper(&reference, &current, &SqpOptions::default()).unwrap();
+        let paper = SqpSolver::new(SqpOptions::default()).fit(&reference, &current).unwrap();
         prop_assert!(paper.status.is_converged());
         let scale = centre.norm().max(1.0);
         prop_assert!((paper.rotation() - r.matrix()).amax() <= EPS_RECOVER);

@@ -76,7 +76,7 @@ use fob_driver::emulator::MotionSource;
 use fob_driver::{Flock, Record, RecordFormat, Transport};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
-use dualeuler::sqp::{SqpError, SqpOptions, fit_paper};
+use dualeuler::sqp::{SqpError, SqpOptions, SqpSolver};
 
 /// Thread pitch of every gimbal axis: 1.2 mm per turn (Section 3.1).
 pub const PITCH_MM: f64 = 1.2;
@@ -477,7 +477,7 @@ pub fn acquire<T: Transport>(
 pub enum Estimator {
     /// The closed-form least-squares fit ([`dualeuler_core::fit_frame`]).
     ClosedForm,
-    /// The paper's SQP estimator ([`dualeuler::sqp::fit_paper`]).
+    /// The paper's SQP estimator ([`dualeuler::sqp::SqpSolver`]).
     Paper,
 }
 
@@ -541,7 +541,7 @@ fn fit(
             true,
         ),
         Estimator::Paper => {
-            let r = fit_paper(reference, current, sqp)?;
+            let r = SqpSolver::new(*sqp).fit(reference, current)?;
             (r.dual_matrix, r.status.is_converged())
         }
     })

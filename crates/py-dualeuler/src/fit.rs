@@ -2,12 +2,12 @@
 //! estimator, `method="paper"`) and its result class `FitReport`.
 //!
 //! [`Fitter`] fits one frame with `dualeuler-core`'s `FitReference` or the root package's
-//! `sqp::fit_paper`; `fit_py` and `dual_euler_angles` ([`crate::pipeline`]) loop over the frames
+//! `sqp::SqpSolver` (one per call, reused over its frames); `fit_py` and `dual_euler_angles` ([`crate::pipeline`]) loop over the frames
 //! of the caller's marker array (borrowed, not copied) and write straight into numpy arrays.
 
 use std::ffi::CString;
 
-use dualeuler::sqp::{Escape, SqpError, SqpOptions, SqpStatus, fit_paper};
+use dualeuler::sqp::{Escape, SqpError, SqpOptions, SqpSolver, SqpStatus};
 use dualeuler_core::{
     BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
     FitReference, FrameStatus,
@@ -168,8 +168,8 @@ pub(crate) enum Fitter<'a> {
     Paper {
         /// The reference markers.
         reference: &'a [Vector3<f64>],
-        /// The SQP settings.
-        options: SqpOptions,
+        /// The solver, reused over the call's frames (boxed: it holds clarabel's).
+        solver: Box<SqpSolver>,
     },
 }
 
@@ -194,11 +194,11 @@ impl<'a> Fitter<'a> {
             )),
             Method::Paper => Ok(Self::Paper {
                 reference,
-                options: SqpOptions {
+                solver: Box::new(SqpSolver::new(SqpOptions {
                     fit: *options,
                     escape,
                     ..SqpOptions::default()
-                },
+                })),
             }),
         }
     }
@@ -206,7 +206,7 @@ impl<'a> Fitter<'a> {
     /// Fits one frame; `residuals` (one per marker) receives `‖rᵢ − (R r0ᵢ + t)‖`, NaN for
     /// missing markers and frames without a fit.
     pub(crate) fn fit(
-        &self,
+        &mut self,
         frame: &[Vector3<f64>],
         residuals: Option<&mut [f64]>,
     ) -> Result<FrameFit, FrameFailure> {
@@ -222,14 +222,14 @@ impl<'a> Fitter<'a> {
                 }),
                 Err(e) => Err(failure(&e)),
             },
-            Self::Paper { reference, options } => {
+            Self::Paper { reference, solver } => {
                 let flagged = |status, message, residuals: Option<&mut [f64]>| {
                     if let Some(r) = residuals {
                         r.fill(f64::NAN);
                     }
                     Err(FrameFailure::Flagged(status, message))
                 };
-                let report = match fit_paper(reference, frame, options) {
+                let report = match solver.fit(reference, frame) {
                     Ok(report) => report,
                     Err(SqpError::Fit(e)) => {
                         if let Some(r) = residuals {
@@ -859,8 +859,11 @@ impl FitOut<'_> {
 ///
 /// # Errors
 /// The frame and the core's error for an infinite coordinate.
-fn fit_frames(job: &FitJob<'_>, out: &mut FitOut<'_>) -> Result<Failures, (usize, CoreFitError)> {
-    match &job.fitter {
+fn fit_frames(
+    job: &mut FitJob<'_>,
+    out: &mut FitOut<'_>,
+) -> Result<Failures, (usize, CoreFitError)> {
+    match &mut job.fitter {
         Fitter::ClosedForm(reference) if job.batched => fit_chunks(reference, job.markers, out),
         fitter => fit_each(fitter, job.markers, job.m, out),
     }
@@ -869,7 +872,7 @@ fn fit_frames(job: &FitJob<'_>, out: &mut FitOut<'_>) -> Result<Failures, (usize
 /// [`fit_frames`] frame by frame (the paper's method, and a single frame, whose error message
 /// is the core's); the residuals are written straight into their array by the fitter.
 fn fit_each(
-    fitter: &Fitter<'_>,
+    fitter: &mut Fitter<'_>,
     markers: &[Vector3<f64>],
     m: usize,
     out: &mut FitOut<'_>,
@@ -1061,11 +1064,11 @@ pub(crate) fn fit_py<'py>(
         method,
         global_search,
     )?;
-    let job = args.job()?;
+    let mut job = args.job()?;
     let (count, batched) = (job.count, job.batched);
     let arrays = FitArrays::new(py, count, batched, job.m, args.method == Method::Paper)?;
     let failures = arrays
-        .fill(|out| fit_frames(&job, out))?
+        .fill(|out| fit_frames(&mut job, out))?
         .map_err(|(n, e)| frame_fit_error(n, &e, batched))?;
     failures.report(py, count, batched)?;
     arrays.finish()

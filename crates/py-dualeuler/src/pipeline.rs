@@ -48,12 +48,12 @@ impl Results<'_, '_> {
 /// Fits and extracts every frame of `markers` (`m` per frame) into `out`: for the closed form
 /// of a batch [`CHUNK`] frames at a time, otherwise frame by frame (the paper's method, and a
 /// single frame, whose error message is the core's).
-fn fit_and_extract(job: &FitJob<'_>, out: &mut ExtractionOut<'_>) -> Result<Failures, Stop> {
+fn fit_and_extract(job: &mut FitJob<'_>, out: &mut ExtractionOut<'_>) -> Result<Failures, Stop> {
     let mut results = Results {
         out,
         failures: Failures::default(),
     };
-    match &job.fitter {
+    match &mut job.fitter {
         Fitter::ClosedForm(reference) if job.batched => {
             fit_and_extract_chunks(reference, job.markers, job.m, &mut results)?;
         }
@@ -64,7 +64,7 @@ fn fit_and_extract(job: &FitJob<'_>, out: &mut ExtractionOut<'_>) -> Result<Fail
 
 /// [`fit_and_extract`] frame by frame.
 fn fit_and_extract_frames(
-    fitter: &Fitter<'_>,
+    fitter: &mut Fitter<'_>,
     markers: &[Vector3<f64>],
     m: usize,
     results: &mut Results<'_, '_>,
@@ -235,10 +235,10 @@ pub(crate) fn dual_euler_angles_py<'py>(
         method,
         global_search,
     )?;
-    let job = args.job()?;
+    let mut job = args.job()?;
     let (count, batched) = (job.count, job.batched);
     let arrays = ExtractionArrays::new(py, count, batched)?;
-    let (result, written) = arrays.fill(&settings, |out| fit_and_extract(&job, out))?;
+    let (result, written) = arrays.fill(&settings, |out| fit_and_extract(&mut job, out))?;
     let failures = result.map_err(|stop| match stop {
         Stop::Fit(n, e) => frame_fit_error(n, &e, batched),
         Stop::Extract(e) => batch_error(&e, "the fitted rotation", batched),

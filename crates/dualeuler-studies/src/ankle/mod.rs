@@ -78,7 +78,7 @@ use nalgebra::{
 use dualeuler::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_frame};
 use dualeuler::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
 use dualeuler::spline::{SmoothError, SplineOptions, smooth_trajectory};
-use dualeuler::sqp::{SqpOptions, fit_paper};
+use dualeuler::sqp::{SqpOptions, SqpSolver};
 
 pub use manifest::{DigitisedPoint, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Window};
 
@@ -864,7 +864,7 @@ pub fn calibrate(
 pub enum FitMethod {
     /// The closed form (default).
     ClosedForm,
-    /// The paper's SQP estimator ([`dualeuler::sqp::fit_paper`]), started from the closed form.
+    /// The paper's SQP estimator ([`dualeuler::sqp::SqpSolver::fit`]), started from the closed form.
     Paper(SqpOptions),
 }
 
@@ -983,14 +983,14 @@ pub fn trial_angles(
         });
     }
     if let FitMethod::Paper(sqp) = &options.method {
+        let mut solver = SqpSolver::new(*sqp);
         for k in 0..frames {
-            let report =
-                fit_paper(&reference, &current[k * m..(k + 1) * m], sqp).map_err(|error| {
-                    AnkleError::Sqp {
-                        trial: name.to_string(),
-                        frame: k,
-                        message: error.to_string(),
-                    }
+            let report = solver
+                .fit(&reference, &current[k * m..(k + 1) * m])
+                .map_err(|error| AnkleError::Sqp {
+                    trial: name.to_string(),
+                    frame: k,
+                    message: error.to_string(),
                 })?;
             if !report.status.is_converged() {
                 return Err(AnkleError::Sqp {
