@@ -72,8 +72,6 @@ fn bench(c: &mut Criterion) {
                 black_box(&f.rotations),
                 black_box(&f.translations),
                 &options,
-                1e-4,
-                false,
                 &mut out,
             )
             .unwrap();
@@ -92,8 +90,6 @@ fn bench(c: &mut Criterion) {
                 black_box(&f.rotations),
                 black_box(&f.translations),
                 &options,
-                1e-4,
-                false,
                 |n, e| {
                     angles[n] = e.angles.angles();
                     displacements[n] = e.angles.displacements();
@@ -111,9 +107,10 @@ fn bench(c: &mut Criterion) {
                 seq,
                 &f.rotations,
                 &f.translations,
-                &options,
-                1e-4,
-                true,
+                &ExtractOptions {
+                    continuous: true,
+                    ..options
+                },
                 &mut out,
             )
             .unwrap();

@@ -101,9 +101,10 @@ fn closed_form(c: &mut Criterion) {
                 seq,
                 &rotations,
                 &translations,
-                &options,
-                1e-6,
-                false,
+                &ExtractOptions {
+                    tolerance: 1e-6,
+                    ..options
+                },
                 |_, e| {
                     sum += e.angles.angles[0].real + e.angles.angles[2].dual;
                 },

@@ -30,7 +30,7 @@ use std::path::Path;
 
 use dualeuler_core::{
     BatchOutput, DualEulerAngles, DualEulerExtraction, ExtractOptions, FitError, FitOptions,
-    FitReference, FrameStatus, ORTHOGONALITY_TOLERANCE, Sequence, extract_batch,
+    FitReference, FrameStatus, Sequence, extract_batch,
 };
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
@@ -660,9 +660,10 @@ pub fn foot_relative_to_shank(
         Sequence::ZYX,
         &rotations,
         &translations,
-        &ExtractOptions::default(),
-        ORTHOGONALITY_TOLERANCE,
-        true,
+        &ExtractOptions {
+            continuous: true,
+            ..ExtractOptions::default()
+        },
         &mut out,
     )
     .map_err(|e| MarkerError::Extract(e.to_string()))?;

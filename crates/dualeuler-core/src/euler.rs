@@ -156,6 +156,14 @@ pub struct ExtractOptions<T> {
     /// Default `1e-7`, close to scipy's gimbal-lock test. Above it the translations are exact
     /// but amplified like `1/conditioning`.
     pub lock_threshold: T,
+    /// The batch forms ([`extract_batch`], [`extract_each`]) check each rotation against this
+    /// bound on `‖RᵀR − I‖_F` (default
+    /// [`ORTHOGONALITY_TOLERANCE`](crate::ORTHOGONALITY_TOLERANCE)) and re-orthonormalise it
+    /// when it is not exact to rounding.
+    pub tolerance: T,
+    /// The batch forms give each frame the solution nearest to the previous frame's
+    /// ([`Continuity`]). Default `false`.
+    pub continuous: bool,
 }
 
 /// The default [`ExtractOptions::lock_threshold`].
@@ -165,6 +173,8 @@ impl<T: RealField + Copy> Default for ExtractOptions<T> {
     fn default() -> Self {
         Self {
             lock_threshold: nalgebra::convert(DEFAULT_LOCK_THRESHOLD),
+            tolerance: nalgebra::convert(crate::ORTHOGONALITY_TOLERANCE),
+            continuous: false,
         }
     }
 }
@@ -640,10 +650,10 @@ macro_rules! with_constant_sequence {
 
 /// Extracts the dual Euler angles of every frame `x ↦ Rₙ x + tₙ` into `out`.
 ///
-/// Each rotation is checked (finite, orthogonal within `tolerance` on `‖RᵀR − I‖_F`, proper) and
-/// re-orthonormalised when it is not exact to rounding (see
-/// [`ORTHOGONALITY_TOLERANCE`](crate::ORTHOGONALITY_TOLERANCE)). With `continuous`, each frame
-/// takes the solution nearest to the previous frame's ([`nearest_to`]).
+/// Each rotation is checked (finite, orthogonal within [`ExtractOptions::tolerance`] on
+/// `‖RᵀR − I‖_F`, proper) and re-orthonormalised when it is not exact to rounding. With
+/// [`ExtractOptions::continuous`], each frame takes the solution nearest to the previous
+/// frame's ([`Continuity`]).
 ///
 /// # Errors
 /// [`BatchError`] on mismatched lengths or a frame that is not a rigid motion; `out` then holds
@@ -653,20 +663,12 @@ pub fn extract_batch<T: RealField + Copy>(
     rotations: &[Matrix3<T>],
     translations: &[Vector3<T>],
     options: &ExtractOptions<T>,
-    tolerance: T,
-    continuous: bool,
     out: &mut [DualEulerExtraction<T>],
 ) -> Result<(), BatchError> {
     check_lengths(rotations.len(), translations.len(), out.len())?;
-    extract_each(
-        sequence,
-        rotations,
-        translations,
-        options,
-        tolerance,
-        continuous,
-        |index, e| out[index] = e,
-    )
+    extract_each(sequence, rotations, translations, options, |index, e| {
+        out[index] = e;
+    })
 }
 
 /// [`extract_batch`] handing each frame's result to `sink(index, extraction)` instead of a
@@ -680,8 +682,6 @@ pub fn extract_each<T: RealField + Copy>(
     rotations: &[Matrix3<T>],
     translations: &[Vector3<T>],
     options: &ExtractOptions<T>,
-    tolerance: T,
-    continuous: bool,
     mut sink: impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
     check_lengths(rotations.len(), translations.len(), rotations.len())?;
@@ -690,8 +690,6 @@ pub fn extract_each<T: RealField + Copy>(
         rotations,
         translations,
         options,
-        tolerance,
-        continuous,
         sink: &mut sink,
     })
 }
@@ -702,8 +700,6 @@ struct ExtractBatch<'a, T: RealField + Copy, K> {
     rotations: &'a [Matrix3<T>],
     translations: &'a [Vector3<T>],
     options: &'a ExtractOptions<T>,
-    tolerance: T,
-    continuous: bool,
     sink: &'a mut K,
 }
 
@@ -718,8 +714,6 @@ impl<T: RealField + Copy, K: FnMut(usize, DualEulerExtraction<T>)> Batch
             self.rotations,
             self.translations,
             self.options,
-            self.tolerance,
-            self.continuous,
             self.sink
         ))
     }
@@ -747,18 +741,16 @@ fn batch_loop<T: RealField + Copy>(
     rotations: &[Matrix3<T>],
     translations: &[Vector3<T>],
     options: &ExtractOptions<T>,
-    tolerance: T,
-    continuous: bool,
     sink: &mut impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
-    let mut previous: Option<[T; 3]> = None;
+    let mut continuity = Continuity::new(options.continuous);
     let checked = |index: usize| {
         extract_frame(
             sequence,
             &rotations[index],
             &translations[index],
             options,
-            tolerance,
+            options.tolerance,
         )
         .map_err(|error| BatchError::Frame { index, error })
     };
@@ -790,31 +782,71 @@ fn batch_loop<T: RealField + Copy>(
                 } else {
                     checked(index)?
                 };
-                sink(index, follow(continuous, &mut previous, e));
+                sink(index, continuity.next(e));
             }
         }
         for index in rotations.len() / LANES * LANES..rotations.len() {
-            sink(index, follow(continuous, &mut previous, checked(index)?));
+            sink(index, continuity.next(checked(index)?));
         }
         Ok(())
     }
 }
 
-/// With `continuous`, `e` with the solution nearest to the previous frame's ([`nearest_to`]),
-/// which it then becomes.
-#[inline(always)]
-fn follow<T: RealField + Copy>(
-    continuous: bool,
-    previous: &mut Option<[T; 3]>,
-    mut e: DualEulerExtraction<T>,
-) -> DualEulerExtraction<T> {
-    if continuous {
-        if let Some(p) = previous {
-            e.angles = nearest_to(&e.angles, p);
+/// The continuity option over a series of frames (conventions §5): each extraction handed to
+/// [`next`](Self::next) takes the solution nearest to the previous one's ([`nearest_to`]),
+/// which it then becomes. The state of the batch forms, public so that callers extracting a
+/// series in pieces (or skipping frames without a motion) keep one continuous series.
+///
+/// # Examples
+/// ```
+/// use dualeuler_core::{Continuity, DualMatrix3, ExtractOptions, Sequence, extract};
+/// use nalgebra::{Rotation3, Vector3};
+/// let mut continuity = Continuity::new(true);
+/// let mut last = 0.0;
+/// for k in 0..8 {
+///     // a turn about z in steps of 60°: the first angle goes on past π
+///     let r = Rotation3::from_euler_angles(0.0, 0.0, 1.047 * f64::from(k));
+///     let m = DualMatrix3::from_rotation_translation(r.matrix(), &Vector3::zeros());
+///     let e = continuity.next(extract(Sequence::ZYX, &m, &ExtractOptions::default()));
+///     last = e.angles.angles()[0];
+/// }
+/// assert!((last - 7.0 * 1.047).abs() < 1e-9);
+/// ```
+#[derive(Clone, Copy, PartialEq, Debug, Default)]
+pub struct Continuity<T> {
+    enabled: bool,
+    previous: Option<[T; 3]>,
+}
+
+impl<T: RealField + Copy> Continuity<T> {
+    /// The state before the first frame; `enabled = false` passes every extraction through.
+    #[must_use]
+    pub fn new(enabled: bool) -> Self {
+        Self {
+            enabled,
+            previous: None,
         }
-        *previous = Some(e.angles.angles());
     }
-    e
+
+    /// The angles of the last frame handed to [`next`](Self::next) (`None` before the first,
+    /// or when disabled).
+    #[must_use]
+    pub fn previous(&self) -> Option<[T; 3]> {
+        self.previous
+    }
+
+    /// `e` with the solution nearest to the previous frame's when enabled (the translations
+    /// follow it, so the motion is unchanged); it becomes the previous frame.
+    #[inline(always)]
+    pub fn next(&mut self, mut e: DualEulerExtraction<T>) -> DualEulerExtraction<T> {
+        if self.enabled {
+            if let Some(p) = &self.previous {
+                e.angles = nearest_to(&e.angles, p);
+            }
+            self.previous = Some(e.angles.angles());
+        }
+        e
+    }
 }
 
 /// One frame of a batch: checked (finite, a rotation within `tolerance`), re-orthonormalised

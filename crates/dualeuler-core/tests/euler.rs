@@ -307,9 +307,11 @@ fn continuity_unwraps_across_pi_and_keeps_the_motion() {
         seq,
         &rotations,
         &translations,
-        &ExtractOptions::default(),
-        1e-9,
-        true,
+        &ExtractOptions {
+            tolerance: 1e-9,
+            continuous: true,
+            ..ExtractOptions::default()
+        },
         &mut out,
     )
     .unwrap();
@@ -323,9 +325,11 @@ fn continuity_unwraps_across_pi_and_keeps_the_motion() {
         seq,
         &rotations,
         &translations,
-        &ExtractOptions::default(),
-        1e-9,
-        true,
+        &ExtractOptions {
+            tolerance: 1e-9,
+            continuous: true,
+            ..ExtractOptions::default()
+        },
         |i, e| seen.push((i, e)),
     )
     .unwrap();
@@ -339,9 +343,10 @@ fn continuity_unwraps_across_pi_and_keeps_the_motion() {
         seq,
         &rotations,
         &translations,
-        &ExtractOptions::default(),
-        1e-9,
-        false,
+        &ExtractOptions {
+            tolerance: 1e-9,
+            ..ExtractOptions::default()
+        },
         &mut plain,
     )
     .unwrap();
@@ -356,16 +361,7 @@ fn batch(
 ) -> Vec<dualeuler_core::DualEulerExtraction<f64>> {
     let options = ExtractOptions::default();
     let mut out = vec![extract(seq, &DualMatrix3::identity(), &options); rotations.len()];
-    extract_batch(
-        seq,
-        rotations,
-        translations,
-        &options,
-        1e-4,
-        false,
-        &mut out,
-    )
-    .unwrap();
+    extract_batch(seq, rotations, translations, &options, &mut out).unwrap();
     out
 }
 
@@ -443,7 +439,7 @@ fn batch_reports_typed_errors_and_accepts_float32_rotations() {
     let options = ExtractOptions::default();
     let mut out = vec![extract(seq, &DualMatrix3::identity(), &options); 2];
     assert!(matches!(
-        extract_batch(seq, &[good], &[t, t], &options, 1e-4, false, &mut out),
+        extract_batch(seq, &[good], &[t, t], &options, &mut out),
         Err(BatchError::LengthMismatch {
             rotations: 1,
             translations: 2,
@@ -453,7 +449,7 @@ fn batch_reports_typed_errors_and_accepts_float32_rotations() {
     let mut nan = good;
     nan[(1, 1)] = f64::NAN;
     assert!(matches!(
-        extract_batch(seq, &[good, nan], &[t, t], &options, 1e-4, false, &mut out),
+        extract_batch(seq, &[good, nan], &[t, t], &options, &mut out),
         Err(BatchError::Frame {
             index: 1,
             error: RotationError::NotFinite
@@ -461,15 +457,7 @@ fn batch_reports_typed_errors_and_accepts_float32_rotations() {
     ));
     let skewed = good * 1.01;
     assert!(matches!(
-        extract_batch(
-            seq,
-            &[skewed, good],
-            &[t, t],
-            &options,
-            1e-4,
-            false,
-            &mut out
-        ),
+        extract_batch(seq, &[skewed, good], &[t, t], &options, &mut out),
         Err(BatchError::Frame {
             index: 0,
             error: RotationError::NotOrthogonal { .. }
@@ -477,15 +465,7 @@ fn batch_reports_typed_errors_and_accepts_float32_rotations() {
     ));
     let reflection = -good;
     assert!(matches!(
-        extract_batch(
-            seq,
-            &[good, reflection],
-            &[t, t],
-            &options,
-            1e-4,
-            false,
-            &mut out
-        ),
+        extract_batch(seq, &[good, reflection], &[t, t], &options, &mut out),
         Err(BatchError::Frame {
             index: 1,
             error: RotationError::Reflection
@@ -494,15 +474,7 @@ fn batch_reports_typed_errors_and_accepts_float32_rotations() {
     let mut inf_t = t;
     inf_t.x = f64::INFINITY;
     assert!(matches!(
-        extract_batch(
-            seq,
-            &[good, good],
-            &[t, inf_t],
-            &options,
-            1e-4,
-            false,
-            &mut out
-        ),
+        extract_batch(seq, &[good, good], &[t, inf_t], &options, &mut out),
         Err(BatchError::Frame {
             index: 1,
             error: RotationError::NotFinite
@@ -511,16 +483,7 @@ fn batch_reports_typed_errors_and_accepts_float32_rotations() {
     // a rotation stored as float32 (orthogonal to ~1e-7) is accepted and re-orthonormalised
     let single = good.map(|x| f64::from(x as f32));
     assert!((single.transpose() * single - Matrix3::identity()).norm() > 1e-9);
-    extract_batch(
-        seq,
-        &[single, good],
-        &[t, t],
-        &options,
-        1e-4,
-        false,
-        &mut out,
-    )
-    .unwrap();
+    extract_batch(seq, &[single, good], &[t, t], &options, &mut out).unwrap();
     for k in 0..3 {
         assert!((out[0].angles.angles()[k] - [0.1, 0.2, 0.3][k]).abs() < 1e-6);
     }

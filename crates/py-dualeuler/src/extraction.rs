@@ -4,13 +4,13 @@
 //!
 //! Each frame goes through `dualeuler_core::extract_each` (validation, re-orthonormalisation,
 //! the extraction with dual entries made on demand); the continuity option is the core's
-//! `nearest_to` against the previous result ([`Continuity`]).
+//! `Continuity`, one state across the chunks of a call.
 
 use std::ffi::CString;
 
 use dualeuler_core::{
-    BatchError, DualEulerExtraction, ExtractOptions, ORTHOGONALITY_TOLERANCE,
-    RotationError as CoreRotationError, Sequence, extract_each, nearest_to,
+    BatchError, Continuity, DualEulerExtraction, ExtractOptions, ORTHOGONALITY_TOLERANCE,
+    RotationError as CoreRotationError, Sequence, extract_each,
 };
 use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
@@ -39,12 +39,8 @@ pub(crate) struct ExtractSettings {
     pub seq: Sequence,
     /// The unit of the returned angles.
     pub unit: AngleUnit,
-    /// Keep angles continuous from frame to frame.
-    pub continuous: bool,
-    /// The core's options (the lock threshold).
+    /// The core's options: the lock threshold, the tolerance on `‖RᵀR − I‖_F`, continuity.
     pub options: ExtractOptions<f64>,
-    /// Tolerance on `‖RᵀR − I‖_F`.
-    pub tolerance: f64,
 }
 
 impl ExtractSettings {
@@ -63,40 +59,12 @@ impl ExtractSettings {
         Ok(Self {
             seq: sequence(seq)?,
             unit: AngleUnit::from_flag(degrees),
-            continuous,
             options: ExtractOptions {
                 lock_threshold: non_negative(lock_threshold, "lock_threshold")?,
+                tolerance: non_negative(tolerance, "tolerance")?,
+                continuous,
             },
-            tolerance: non_negative(tolerance, "tolerance")?,
         })
-    }
-}
-
-/// The continuity option (conventions §5): each result is moved to the solution nearest the
-/// previous valid frame's angles (the core's `nearest_to`), across every chunk of a call.
-#[derive(Clone, Copy, PartialEq, Debug)]
-struct Continuity {
-    enabled: bool,
-    previous: Option<[f64; 3]>,
-}
-
-impl Continuity {
-    /// Moves `e` next to the previous frame's solution when enabled (a test and nothing else
-    /// when not: it is inlined into the core's per-frame loop).
-    #[inline(always)]
-    fn follow(&mut self, e: &mut DualEulerExtraction<f64>) {
-        if self.enabled {
-            self.step(e);
-        }
-    }
-
-    /// [`Self::follow`] when enabled (out of line, so that the disabled path stays small).
-    #[inline(never)]
-    fn step(&mut self, e: &mut DualEulerExtraction<f64>) {
-        if let Some(p) = self.previous {
-            e.angles = nearest_to(&e.angles, &p);
-        }
-        self.previous = Some(e.angles.angles());
     }
 }
 
@@ -137,7 +105,7 @@ pub(crate) struct ExtractionOut<'a> {
     unrepresented: &'a mut [f64],
     valid: &'a mut [bool],
     settings: ExtractSettings,
-    continuity: Continuity,
+    continuity: Continuity<f64>,
     /// The sum of every value [`Self::put`] wrote: finite unless one of them is not (an
     /// overflow) or, rarely, the sum alone overflowed; [`Self::written`] then looks frame by
     /// frame. One addition per frame instead of a test per value.
@@ -164,11 +132,13 @@ impl ExtractionOut<'_> {
             settings.seq,
             rotations,
             translations,
-            &settings.options,
-            settings.tolerance,
-            false,
-            |i, mut e| {
-                self.continuity.follow(&mut e);
+            // continuity across the chunks of a call: the call's state, not the core's per call
+            &ExtractOptions {
+                continuous: false,
+                ..settings.options
+            },
+            |i, e| {
+                let e = self.continuity.next(e);
                 self.put(first + i, &e);
             },
         )
@@ -287,10 +257,7 @@ impl<'py> ExtractionArrays<'py> {
             unrepresented: unrepresented.as_slice_mut().map_err(not_contiguous)?,
             valid: valid.as_slice_mut().map_err(not_contiguous)?,
             settings: *settings,
-            continuity: Continuity {
-                enabled: settings.continuous,
-                previous: None,
-            },
+            continuity: Continuity::new(settings.options.continuous),
             total: 0.0,
             locked_count: 0,
             first_locked: 0,

@@ -66,7 +66,7 @@ use std::time::Duration;
 
 use dualeuler_core::{
     BatchOutput, DualEulerAngles, DualEulerExtraction, ExtractOptions, FitError, FitOptions,
-    FitReference, FrameStatus, ORTHOGONALITY_TOLERANCE, Sequence, compose, extract_batch,
+    FitReference, FrameStatus, Sequence, compose, extract_batch,
 };
 use fob_driver::capture::Sidecar;
 use fob_driver::emulator::{Emulator, EmulatorConfig, MotionSource, NoiseModel, VirtualPort};
@@ -1020,9 +1020,10 @@ pub fn trial_angles(
         Sequence::ZYX,
         &rotations,
         &translations,
-        &ExtractOptions::default(),
-        ORTHOGONALITY_TOLERANCE,
-        true,
+        &ExtractOptions {
+            continuous: true,
+            ..ExtractOptions::default()
+        },
         &mut out,
     )
     .map_err(|e| AnkleError::Extract(e.to_string()))?;
