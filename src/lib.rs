@@ -15,7 +15,9 @@ pub struct ReadmeDoctests;
 
 pub mod anatomy;
 pub mod butterworth;
+pub mod estimator;
 pub mod markers;
+pub mod pipeline;
 pub mod pivot;
 pub mod spline;
 pub mod sqp;

@@ -20,8 +20,9 @@
 //! chosen) the anatomical frame `A` is set up — from the four shank landmarks MM, LM, HF, TT as
 //! in Section 3.3 ([`SegmentFrame::Landmarks`]) or as lab axes at the centroid of named markers
 //! ([`SegmentFrame::LabAxes`]) — and, as in the paper's neutral pose, the foot frame coincides
-//! with it there. Every frame `i`, each cluster is fitted to its reference configuration with
-//! the closed-form fit (`conventions.md` §7): `x_i = S_i x_ref`, `x_i = F_i x_ref`; the foot
+//! with it there. Every frame `i`, each cluster is fitted to its reference configuration by
+//! [`RelativeOptions::estimator`] (the closed form by default, `conventions.md` §7):
+//! `x_i = S_i x_ref`, `x_i = F_i x_ref`; the foot
 //! relative to the shank is `A⁻¹ S_i⁻¹ F_i A`, whose continuous ZYX dual Euler angles are
 //! reported. Frames where either cluster has fewer than three markers, or a degenerate fit,
 //! are invalid: NaN in the output with [`RelativeRow::valid`] false, never a guess.
@@ -29,12 +30,12 @@
 use std::path::Path;
 
 use dualeuler_core::{
-    BatchOutput, DualEulerAngles, DualEulerExtraction, ExtractOptions, FitError, FitOptions,
-    FitReference, FrameStatus, Sequence, extract_batch,
+    DualEulerAngles, DualEulerExtraction, ExtractOptions, FitError, Sequence, extract_batch,
 };
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::anatomy::{AnatomyError, ShankLandmarks, Side, shank_frame};
+use crate::estimator::Estimator;
 
 /// Why marker data could not be read or processed.
 #[derive(Debug, thiserror::Error)]
@@ -426,8 +427,8 @@ pub struct RelativeOptions {
     pub reference_frame: Option<usize>,
     /// The anatomical frame.
     pub frame: SegmentFrame,
-    /// Fit options.
-    pub fit: FitOptions,
+    /// The estimator of both clusters' motions (conventions §7), with its fit options.
+    pub estimator: Estimator,
 }
 
 /// One frame of [`foot_relative_to_shank`].
@@ -495,50 +496,33 @@ fn fit_cluster(
     trial: &MarkerTrial,
     columns: &[usize],
     reference_frame: usize,
-    options: &FitOptions,
+    estimator: &Estimator,
 ) -> Result<ClusterFits, MarkerError> {
     let frames = trial.frames();
     let reference: Vec<Vector3<f64>> = columns
         .iter()
         .map(|&j| trial.point(reference_frame, j))
         .collect();
-    let fitter = FitReference::new(&reference, None, options)?;
     let current: Vec<Vector3<f64>> = (0..frames)
         .flat_map(|i| columns.iter().map(move |&j| (i, j)))
         .map(|(i, j)| trial.point(i, j))
         .collect();
-    let mut rotations = vec![Matrix3::zeros(); frames];
-    let mut translations = vec![Vector3::zeros(); frames];
-    let mut rms = vec![0.0; frames];
-    let mut status = vec![FrameStatus::Valid; frames];
-    fitter.fit_batch(
-        &current,
-        BatchOutput {
-            rotations: &mut rotations,
-            translations: &mut translations,
-            rms: &mut rms,
-            status: &mut status,
-            residuals: None,
-        },
-    )?;
-    let poses = (0..frames)
-        .map(|i| {
-            status[i].is_valid().then(|| {
-                Isometry3::from_parts(
-                    Translation3::from(translations[i]),
-                    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
-                        rotations[i],
-                    )),
-                )
-            })
-        })
-        .collect();
-    for (r, s) in rms.iter_mut().zip(&status) {
-        if !s.is_valid() {
-            *r = f64::NAN;
+    let mut fits = ClusterFits {
+        poses: vec![None; frames],
+        rms: vec![f64::NAN; frames],
+    };
+    estimator.fit_frames(&reference, &current, |i, fit| {
+        if fit.status.is_valid() {
+            fits.poses[i] = Some(Isometry3::from_parts(
+                Translation3::from(fit.translation),
+                UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                    fit.rotation,
+                )),
+            ));
+            fits.rms[i] = fit.rms;
         }
-    }
-    Ok(ClusterFits { poses, rms })
+    })?;
+    Ok(fits)
 }
 
 /// Dual Euler angles (`ZYX`, continuous over valid frames) of the foot relative to the
@@ -636,8 +620,8 @@ pub fn foot_relative_to_shank(
             )
         }
     };
-    let s_fit = fit_cluster(trial, &s_cols, reference_frame, &options.fit)?;
-    let f_fit = fit_cluster(trial, &f_cols, reference_frame, &options.fit)?;
+    let s_fit = fit_cluster(trial, &s_cols, reference_frame, &options.estimator)?;
+    let f_fit = fit_cluster(trial, &f_cols, reference_frame, &options.estimator)?;
     let inverse = anatomical.inverse();
     let mut valid_frames = Vec::new();
     let (mut rotations, mut translations) = (Vec::new(), Vec::new());

@@ -4,11 +4,11 @@
 use std::path::{Path, PathBuf};
 
 use dualeuler::anatomy::Side;
+use dualeuler::estimator::Estimator;
 use dualeuler::markers::{
     MarkerError, MarkerTrial, RelativeMotion, RelativeOptions, SegmentFrame,
     foot_relative_to_shank, read_c3d, read_csv, read_trc,
 };
-use dualeuler_core::FitOptions;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -86,7 +86,7 @@ fn tiny_motion(trial: &MarkerTrial) -> RelativeMotion {
             labels: ["MM", "LM", "HF", "TT"].map(String::from),
             side: Side::Right,
         },
-        fit: FitOptions::default(),
+        estimator: Estimator::default(),
     };
     foot_relative_to_shank(trial, &TINY_LABELS[..4], &TINY_LABELS[4..], &options).unwrap()
 }
@@ -192,7 +192,7 @@ fn bad_marker_input_is_a_typed_error() {
         frame: SegmentFrame::LabAxes {
             origin: vec!["LM".into()],
         },
-        fit: FitOptions::default(),
+        estimator: Estimator::default(),
     };
     let run = |shank: &[&str], foot: &[&str], o: &RelativeOptions| {
         foot_relative_to_shank(&trial, shank, foot, o)
@@ -279,7 +279,7 @@ fn functional_walk_cluster_is_rigid_and_our_dorsiflexion_follows_vicons() {
             x: "LTIA".into(),
             y: "LTIP".into(),
         },
-        fit: FitOptions::default(),
+        estimator: Estimator::default(),
     };
     let m = foot_relative_to_shank(&trial, &shank, &foot, &options).unwrap();
     let valid: Vec<_> = m.rows.iter().filter(|r| r.valid).collect();
@@ -326,7 +326,7 @@ fn eb015pr_shank_and_foot_triads() {
         frame: SegmentFrame::LabAxes {
             origin: vec!["RFT1".into(), "RFT2".into(), "RFT3".into()],
         },
-        fit: FitOptions::default(),
+        estimator: Estimator::default(),
     };
     let m = foot_relative_to_shank(
         &trial,
@@ -365,7 +365,7 @@ fn qualisys_isb_landmarks_give_a_right_shank_frame() {
             labels: shank.map(String::from),
             side: Side::Right,
         },
-        fit: FitOptions::default(),
+        estimator: Estimator::default(),
     };
     let m = foot_relative_to_shank(&trial, &shank, &["R_FCC", "R_FM1", "R_FM5"], &options).unwrap();
     // the side check of the shank frame passed (TT anterior of the malleoli–fibula plane);
@@ -433,7 +433,7 @@ fn opensim_trcs_read_and_give_rigid_shank_clusters() {
             frame: SegmentFrame::LabAxes {
                 origin: foot.iter().map(|s| s.to_string()).collect(),
             },
-            fit: FitOptions::default(),
+            estimator: Estimator::default(),
         };
         let m = foot_relative_to_shank(&trial, &shank, &foot, &options).unwrap();
         assert!(m.rows.iter().all(|r| r.valid));

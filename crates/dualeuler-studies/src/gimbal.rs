@@ -76,7 +76,8 @@ use fob_driver::emulator::MotionSource;
 use fob_driver::{Flock, Record, RecordFormat, Transport};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
-use dualeuler::sqp::{SqpError, SqpOptions, SqpSolver};
+use dualeuler::estimator::Estimator;
+use dualeuler::sqp::{SqpError, SqpSolver};
 
 /// Thread pitch of every gimbal axis: 1.2 mm per turn (Section 3.1).
 pub const PITCH_MM: f64 = 1.2;
@@ -472,23 +473,12 @@ pub fn acquire<T: Transport>(
     Ok(out)
 }
 
-/// The estimator of the dual transformation matrix from the points (conventions §7).
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum Estimator {
-    /// The closed-form least-squares fit ([`dualeuler_core::fit_frame`]).
-    ClosedForm,
-    /// The paper's SQP estimator ([`dualeuler::sqp::SqpSolver`]).
-    Paper,
-}
-
-impl Estimator {
-    /// The name used in tables and files.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::ClosedForm => "closed form",
-            Self::Paper => "paper's SQP",
-        }
+/// The name of `estimator` in the tables and files of the gimbal study (Table 1's columns).
+#[must_use]
+pub fn label(estimator: &Estimator) -> &'static str {
+    match estimator {
+        Estimator::ClosedForm(_) => "closed form",
+        Estimator::Paper(_) => "paper's SQP",
     }
 }
 
@@ -530,18 +520,17 @@ fn stacked_points(
 
 /// Fit `current ≈ R reference + t`.
 fn fit(
-    estimator: Estimator,
+    estimator: &Estimator,
     reference: &[Vector3<f64>],
     current: &[Vector3<f64>],
-    sqp: &SqpOptions,
 ) -> Result<(DualMatrix3<f64>, bool), GimbalError> {
     Ok(match estimator {
-        Estimator::ClosedForm => (
-            fit_frame(reference, current, None, None, &FitOptions::default())?.dual_matrix(),
+        Estimator::ClosedForm(options) => (
+            fit_frame(reference, current, None, None, options)?.dual_matrix(),
             true,
         ),
-        Estimator::Paper => {
-            let r = SqpSolver::new(*sqp).fit(reference, current)?;
+        Estimator::Paper(options) => {
+            let r = SqpSolver::new(*options).fit(reference, current)?;
             (r.dual_matrix, r.status.is_converged())
         }
     })
@@ -614,8 +603,7 @@ impl Reference {
         index: usize,
         step: &Step,
         poses: &[Isometry3<f64>],
-        estimator: Estimator,
-        sqp: &SqpOptions,
+        estimator: &Estimator,
     ) -> Result<StepResult, GimbalError> {
         if poses.is_empty() {
             return Err(GimbalError::NoRecords { step: Some(index) });
@@ -628,7 +616,7 @@ impl Reference {
             .cycle()
             .take(current.len())
             .collect();
-        let (motion, converged) = fit(estimator, &reference, &current, sqp)?;
+        let (motion, converged) = fit(estimator, &reference, &current)?;
         let e = extract(SEQUENCE, &motion, &ExtractOptions::default());
         let estimated = (e.angles.angles(), e.angles.displacements());
         let prescribed = step.prescribed();
@@ -654,15 +642,14 @@ impl Reference {
 pub fn analyse(
     gimbal: &Gimbal,
     acquisition: &Acquisition,
-    estimator: Estimator,
-    sqp: &SqpOptions,
+    estimator: &Estimator,
 ) -> Result<Vec<StepResult>, GimbalError> {
     let reference = Reference::from_initial(gimbal, &acquisition.initial)?;
     acquisition
         .steps
         .iter()
         .enumerate()
-        .map(|(i, (step, poses))| reference.step(gimbal, i, step, poses, estimator, sqp))
+        .map(|(i, (step, poses))| reference.step(gimbal, i, step, poses, estimator))
         .collect()
 }
 
@@ -753,7 +740,7 @@ pub fn format_table(tables: &[(Estimator, ErrorTable)]) -> String {
     );
     let _ = write!(out, "{:<24}{:<13}{:>17}", "", "", "paper");
     for (e, _) in tables {
-        let _ = write!(out, "{:>22}", e.name());
+        let _ = write!(out, "{:>22}", label(e));
     }
     let _ = writeln!(out);
     let axes = ["z", "y", "x"];
@@ -792,7 +779,7 @@ pub fn format_table(tables: &[(Estimator, ErrorTable)]) -> String {
         let _ = writeln!(
             out,
             "{}: {} steps, largest errors {worst_rotation:.3e}° and {worst_translation:.3e} mm{}",
-            e.name(),
+            label(e),
             t.steps,
             if t.not_converged > 0 {
                 format!(", {} steps not converged", t.not_converged)
@@ -815,7 +802,7 @@ pub fn format_csv(results: &[(Estimator, Vec<StepResult>)]) -> String {
     for (estimator, rows) in results {
         for (i, r) in rows.iter().enumerate() {
             let mut cells = vec![
-                estimator.name().replace(' ', "-"),
+                label(estimator).replace(' ', "-"),
                 (i + 1).to_string(),
                 r.step.turns.to_string(),
             ];

@@ -4,12 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use dualeuler_studies::ankle::{
-    AnkleError, AnkleOptions, DEFAULT_SEED, FitMethod, Manifest, SensorCycles, StudyData,
-    StudyResult, Subject, TrialScript, calibrate, record_study, run_study, sensor_cycles,
-    trial_angles,
+    AnkleError, AnkleOptions, DEFAULT_SEED, Manifest, SensorCycles, StudyData, StudyResult,
+    Subject, TrialScript, calibrate, record_study, run_study, sensor_cycles, trial_angles,
 };
 
+use dualeuler::estimator::Estimator;
 use dualeuler::sqp::SqpOptions;
+use dualeuler_core::FitOptions;
 use fob_driver::emulator::NoiseModel;
 
 fn scratch(name: &str) -> PathBuf {
@@ -172,15 +173,15 @@ fn papers_estimator_gives_the_same_angles_as_the_closed_form_within_the_noise() 
         poses: full.poses.iter().step_by(20).copied().collect(),
         truncated: false,
     };
-    let run = |method| {
+    let run = |estimator| {
         let options = AnkleOptions {
-            method,
+            estimator,
             ..AnkleOptions::default()
         };
         trial_angles("trial1", &calibration, &cycles, &options).unwrap()
     };
-    let closed = run(FitMethod::ClosedForm);
-    let paper = run(FitMethod::Paper(SqpOptions::default()));
+    let closed = run(Estimator::ClosedForm(FitOptions::default()));
+    let paper = run(Estimator::Paper(SqpOptions::default()));
     let script = TrialScript::standard()[0];
     // closed form vs paper: largest difference; paper vs truth: RMS per component, held to
     // the bound of the closed form's accuracy test (the paper's Table 1: 1° and 1 mm)

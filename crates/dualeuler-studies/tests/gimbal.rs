@@ -4,10 +4,11 @@
 
 use std::f64::consts::TAU;
 
+use dualeuler::estimator::Estimator;
 use dualeuler::sqp::SqpOptions;
-use dualeuler_core::{DualMatrix3, ExtractOptions, Sequence, compose, extract};
+use dualeuler_core::{DualMatrix3, ExtractOptions, FitOptions, Sequence, compose, extract};
 use dualeuler_studies::gimbal::{
-    self, ANGLES_DEG, Estimator, Gimbal, GimbalMotion, PAPER_TABLE_1, Protocol, Step, StepResult,
+    self, ANGLES_DEG, Gimbal, GimbalMotion, PAPER_TABLE_1, Protocol, Step, StepResult,
 };
 use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, PtyEmulator, VirtualPort};
 use fob_driver::{Flock, Options, Transport};
@@ -15,6 +16,14 @@ use nalgebra::{Isometry3, Vector3};
 
 /// Exact arithmetic up to rounding.
 const EPS_EXACT: f64 = 1e-9;
+
+/// Both estimators with their default settings.
+fn estimators() -> [Estimator; 2] {
+    [
+        Estimator::ClosedForm(FitOptions::default()),
+        Estimator::Paper(SqpOptions::default()),
+    ]
+}
 /// The bound for the noise-free pipeline.
 const EPS_NOISE_OFF: f64 = 1e-6;
 /// Through the Flock's words with the noise off: each 16-bit word carries 14 significant bits
@@ -39,7 +48,7 @@ fn analyse(
     sqp_every: usize,
 ) -> Vec<StepResult> {
     let mut sample = acquisition.clone();
-    if estimator == Estimator::Paper {
+    if matches!(estimator, Estimator::Paper(_)) {
         sample.steps = acquisition
             .steps
             .iter()
@@ -47,7 +56,7 @@ fn analyse(
             .cloned()
             .collect();
     }
-    let results = gimbal::analyse(g, &sample, estimator, &SqpOptions::default()).unwrap();
+    let results = gimbal::analyse(g, &sample, &estimator).unwrap();
     assert_eq!(results.len(), sample.steps.len());
     assert!(results.iter().all(|r| r.converged), "{estimator:?}");
     results
@@ -163,7 +172,7 @@ fn exact_poses_give_the_prescribed_angles_with_both_estimators() {
     let g = Gimbal::default();
     let steps = gimbal::protocol(Protocol::Together);
     let acquisition = gimbal::exact_acquisition(&g, &steps, 2);
-    for estimator in [Estimator::ClosedForm, Estimator::Paper] {
+    for estimator in estimators() {
         let results = analyse(&g, &acquisition, estimator, 6);
         let (rotation, translation) = worst(&results);
         assert!(
@@ -249,7 +258,7 @@ fn virtual_clock_manual_noise_is_in_the_papers_range() {
     let mut flock = Flock::new(VirtualPort::new(emu), Options::default());
     let acquisition = run(&mut flock, &steps, &selector, 20, 5, 0);
     let mut tables = Vec::new();
-    for estimator in [Estimator::ClosedForm, Estimator::Paper] {
+    for estimator in estimators() {
         let results = analyse(&g, &acquisition, estimator, 6);
         let table = gimbal::error_table(&results);
         for k in 0..3 {
@@ -297,7 +306,7 @@ fn over_a_pseudo_terminal_the_records_follow_the_gimbal() {
 /// Noise off, through the Flock's words: both estimators' worst errors stay below the words'
 /// resolution ([`QUANTISATION_DEG`], [`QUANTISATION_MM`]).
 fn assert_within_word_resolution(g: &Gimbal, acquisition: &gimbal::Acquisition, sqp_every: usize) {
-    for estimator in [Estimator::ClosedForm, Estimator::Paper] {
+    for estimator in estimators() {
         let results = analyse(g, acquisition, estimator, sqp_every);
         let (rotation, translation) = worst(&results);
         eprintln!("{estimator:?}: worst {rotation}° {translation} mm");
@@ -317,11 +326,10 @@ fn csv_has_one_line_per_step_and_estimator() {
     let results = gimbal::analyse(
         &g,
         &acquisition,
-        Estimator::ClosedForm,
-        &SqpOptions::default(),
+        &Estimator::ClosedForm(FitOptions::default()),
     )
     .unwrap();
-    let csv = gimbal::format_csv(&[(Estimator::ClosedForm, results)]);
+    let csv = gimbal::format_csv(&[(Estimator::ClosedForm(FitOptions::default()), results)]);
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 6);
     let cells: Vec<&str> = lines[1].split(',').collect();

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
+use dualeuler::estimator::Estimator;
 use dualeuler::markers;
 
 use super::CliError;
@@ -42,6 +43,9 @@ pub struct AnglesArgs {
     /// The reference frame (default: the first frame with every named marker).
     #[arg(long)]
     pub reference_frame: Option<usize>,
+    /// The marker-fit estimator of both clusters: closed-form, or paper (the paper's SQP).
+    #[arg(long, default_value = "closed-form", value_parser = super::parse_estimator)]
+    pub method: Estimator,
     /// Sampling rate, Hz, of a CSV without a time column.
     #[arg(long)]
     pub rate: Option<f64>,
@@ -86,7 +90,7 @@ pub(super) fn run_angles(args: &AnglesArgs) -> Result<(), CliError> {
     let options = markers::RelativeOptions {
         reference_frame: args.reference_frame,
         frame,
-        fit: dualeuler_core::FitOptions::default(),
+        estimator: args.method,
     };
     let shank: Vec<&str> = args.shank.iter().map(String::as_str).collect();
     let foot: Vec<&str> = args.foot.iter().map(String::as_str).collect();

@@ -2,21 +2,12 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
-use dualeuler::sqp::SqpOptions;
+use clap::Args;
+use dualeuler::estimator::Estimator;
 use dualeuler_studies::ankle;
 
 use super::{CliError, Noise};
 use crate::figures;
-
-/// The marker-fit estimator of `ankle`.
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MethodArg {
-    /// The closed form.
-    ClosedForm,
-    /// The paper's SQP estimator (slow: about 0.01 s a frame in a release build).
-    Paper,
-}
 
 /// Arguments of `ankle`.
 #[derive(Args, Debug)]
@@ -33,9 +24,10 @@ pub struct AnkleArgs {
     /// Emulator seed of a study made with --record.
     #[arg(long, default_value_t = ankle::DEFAULT_SEED)]
     pub seed: u64,
-    /// The marker-fit estimator.
-    #[arg(long, value_enum, default_value_t = MethodArg::ClosedForm)]
-    pub method: MethodArg,
+    /// The marker-fit estimator: closed-form, or paper (the paper's SQP; slow: about 0.01 s a
+    /// frame in a release build).
+    #[arg(long, default_value = "closed-form", value_parser = super::parse_estimator)]
+    pub method: Estimator,
     /// Fit the raw foot-marker coordinates (no GCV smoothing spline).
     #[arg(long)]
     pub no_smoothing: bool,
@@ -73,10 +65,7 @@ pub(super) fn run_ankle(args: &AnkleArgs) -> Result<(), CliError> {
         (None, None) => ankle::StudyData::embedded()?,
     };
     let options = ankle::AnkleOptions {
-        method: match args.method {
-            MethodArg::ClosedForm => ankle::FitMethod::ClosedForm,
-            MethodArg::Paper => ankle::FitMethod::Paper(SqpOptions::default()),
-        },
+        estimator: args.method,
         smoothing: (!args.no_smoothing).then(dualeuler::spline::SplineOptions::default),
         ..ankle::AnkleOptions::default()
     };

@@ -5,10 +5,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use dualeuler::estimator::Estimator;
 use dualeuler::sqp::SqpOptions;
+use dualeuler_core::FitOptions;
 use dualeuler_studies::gimbal::{
-    self, Acquisition, ErrorTable, Estimator, Gimbal, GimbalError, GimbalMotion, Protocol,
-    Reference, Step, StepResult, StepSelector,
+    self, Acquisition, ErrorTable, Gimbal, GimbalError, GimbalMotion, Protocol, Reference, Step,
+    StepResult, StepSelector,
 };
 use fob_driver::emulator::{Emulator, EmulatorConfig, PtyEmulator, VirtualPort};
 use fob_driver::{Flock, Options, Transport};
@@ -220,14 +222,16 @@ type Analysed = (
 
 fn analyse_both(setup: &Gimbal, acquisition: &Acquisition) -> Result<Analysed, CliError> {
     let reference = Reference::from_initial(setup, &acquisition.initial)?;
-    let sqp = SqpOptions::default();
     let mut tables = Vec::new();
     let mut all = Vec::new();
-    for estimator in [Estimator::ClosedForm, Estimator::Paper] {
-        let bar = progress_bar(acquisition.steps.len(), estimator.name());
+    for estimator in [
+        Estimator::ClosedForm(FitOptions::default()),
+        Estimator::Paper(SqpOptions::default()),
+    ] {
+        let bar = progress_bar(acquisition.steps.len(), gimbal::label(&estimator));
         let mut results = Vec::with_capacity(acquisition.steps.len());
         for (i, (step, poses)) in acquisition.steps.iter().enumerate() {
-            results.push(reference.step(setup, i, step, poses, estimator, &sqp)?);
+            results.push(reference.step(setup, i, step, poses, &estimator)?);
             bar.inc(1);
         }
         bar.finish_and_clear();

@@ -15,12 +15,13 @@ mod gimbal;
 use std::io::IsTerminal;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use dualeuler::estimator::{ESTIMATOR_NAMES, Estimator};
 use fob_driver::emulator::NoiseModel;
 use fob_driver::{Flock, Options, Serial};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 pub use angles::{AnglesArgs, SideArg};
-pub use ankle::{AnkleArgs, MethodArg};
+pub use ankle::AnkleArgs;
 pub use device::{EmulateArgs, RecordArgs, ReplayArgs};
 pub use error::CliError;
 pub use flock::{ConnectArgs, StreamArgs};
@@ -140,6 +141,17 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
 }
 
 /// A progress bar on stderr, hidden when stderr is not a terminal.
+/// `--method`: one of [`ESTIMATOR_NAMES`], with default settings (the estimator's own name
+/// table, so the command and the library cannot disagree).
+fn parse_estimator(name: &str) -> Result<Estimator, String> {
+    name.parse().map_err(|_| {
+        format!(
+            "invalid value {name:?} (possible values: {})",
+            ESTIMATOR_NAMES.join(", ")
+        )
+    })
+}
+
 fn progress_bar(len: usize, what: &'static str) -> ProgressBar {
     let target = if std::io::stderr().is_terminal() {
         ProgressDrawTarget::stderr()

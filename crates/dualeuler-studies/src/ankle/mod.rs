@@ -64,10 +64,7 @@ use std::path::Path;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
-use dualeuler_core::{
-    BatchOutput, DualEulerAngles, DualEulerExtraction, ExtractOptions, FitError, FitOptions,
-    FitReference, FrameStatus, Sequence, compose, extract_batch,
-};
+use dualeuler_core::{DualEulerAngles, ExtractOptions, FitError, Sequence, compose};
 use fob_driver::capture::Sidecar;
 use fob_driver::emulator::{Emulator, EmulatorConfig, MotionSource, NoiseModel, VirtualPort};
 use fob_driver::{Flock, Options, RecordFormat, Replay};
@@ -76,9 +73,10 @@ use nalgebra::{
 };
 
 use dualeuler::anatomy::{AnatomyError, FootMarkers, ShankLandmarks, Side, shank_frame};
+use dualeuler::estimator::{Estimator, FitStatus};
+use dualeuler::pipeline::{PipelineError, dual_euler_angles};
 use dualeuler::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
 use dualeuler::spline::{SmoothError, SplineOptions, smooth_trajectory};
-use dualeuler::sqp::{SqpOptions, SqpSolver};
 
 pub use manifest::{DigitisedPoint, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Window};
 
@@ -859,36 +857,25 @@ pub fn calibrate(
     })
 }
 
-/// Which estimator fits the foot markers (`conventions.md` §7).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum FitMethod {
-    /// The closed form (default).
-    ClosedForm,
-    /// The paper's SQP estimator ([`dualeuler::sqp::SqpSolver::fit`]), started from the closed form.
-    Paper(SqpOptions),
-}
-
 /// Options of the pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnkleOptions {
-    /// The estimator. Default: [`FitMethod::ClosedForm`].
-    pub method: FitMethod,
+    /// The estimator of the foot markers' motion (conventions §7), with its fit options.
+    /// Default: the closed form.
+    pub estimator: Estimator,
     /// Smoothing of the foot-marker coordinates before the fit (the paper's GCV spline by
     /// default); `None` fits the raw coordinates.
     pub smoothing: Option<SplineOptions>,
     /// Pivot calibration options.
     pub pivot: PivotOptions,
-    /// Fit options.
-    pub fit: FitOptions,
 }
 
 impl Default for AnkleOptions {
     fn default() -> Self {
         Self {
-            method: FitMethod::ClosedForm,
+            estimator: Estimator::default(),
             smoothing: Some(SplineOptions::default()),
             pivot: PivotOptions::default(),
-            fit: FitOptions::default(),
         }
     }
 }
@@ -961,83 +948,55 @@ pub fn trial_angles(
         .iter()
         .map(|p| p.coords)
         .collect();
-    let fitter = FitReference::new(&reference, None, &options.fit)?;
-    let mut rotations = vec![Matrix3::zeros(); frames];
-    let mut translations = vec![Vector3::zeros(); frames];
-    let mut rms = vec![0.0; frames];
-    let mut status = vec![FrameStatus::Valid; frames];
-    let summary = fitter.fit_batch(
+    let mut rows = Vec::with_capacity(frames);
+    // frames the closed form's checks reject, and the first the paper's estimator did not
+    // converge on
+    let (mut invalid, mut unconverged) = (0, None);
+    dual_euler_angles(
+        &reference,
         &current,
-        BatchOutput {
-            rotations: &mut rotations,
-            translations: &mut translations,
-            rms: &mut rms,
-            status: &mut status,
-            residuals: None,
-        },
-    )?;
-    if summary.valid != frames {
-        return Err(AnkleError::InvalidFrames {
-            trial: name.to_string(),
-            count: frames - summary.valid,
-        });
-    }
-    if let FitMethod::Paper(sqp) = &options.method {
-        let mut solver = SqpSolver::new(*sqp);
-        for k in 0..frames {
-            let report = solver
-                .fit(&reference, &current[k * m..(k + 1) * m])
-                .map_err(|error| AnkleError::Sqp {
-                    trial: name.to_string(),
-                    frame: k,
-                    message: error.to_string(),
-                })?;
-            if !report.status.is_converged() {
-                return Err(AnkleError::Sqp {
-                    trial: name.to_string(),
-                    frame: k,
-                    message: format!("not converged: {:?}", report.status),
-                });
-            }
-            rotations[k] = report.rotation();
-            translations[k] = report.translation();
-            let residual2: f64 = reference
-                .iter()
-                .zip(&current[k * m..(k + 1) * m])
-                .map(|(r0, r)| (r - (rotations[k] * r0 + translations[k])).norm_squared())
-                .sum();
-            rms[k] = (residual2 / m as f64).sqrt();
-        }
-    }
-    let blank = DualEulerExtraction {
-        angles: DualEulerAngles::from_parts(Sequence::ZYX, [0.0; 3], [0.0; 3]),
-        conditioning: 0.0,
-        locked: false,
-        unrepresented: Vector3::zeros(),
-    };
-    let mut out = vec![blank; frames];
-    extract_batch(
         Sequence::ZYX,
-        &rotations,
-        &translations,
+        &options.estimator,
         &ExtractOptions {
             continuous: true,
             ..ExtractOptions::default()
         },
-        &mut out,
+        |k, fit, extraction| match extraction {
+            Some(e) if fit.status.is_valid() => rows.push(AngleRow {
+                time_s: time[k],
+                angles_deg: e.angles.angles().map(f64::to_degrees),
+                displacements_mm: e.angles.displacements(),
+                fit_rms_mm: fit.rms,
+            }),
+            _ if matches!(
+                fit.status,
+                FitStatus::TooFewMarkers | FitStatus::Collinear | FitStatus::Degenerate
+            ) =>
+            {
+                invalid += 1;
+            }
+            _ => {
+                unconverged.get_or_insert((k, fit.status));
+            }
+        },
     )
-    .map_err(|e| AnkleError::Extract(e.to_string()))?;
-    let rows = out
-        .iter()
-        .zip(&rms)
-        .enumerate()
-        .map(|(k, (e, &fit_rms_mm))| AngleRow {
-            time_s: time[k],
-            angles_deg: e.angles.angles().map(f64::to_degrees),
-            displacements_mm: e.angles.displacements(),
-            fit_rms_mm,
-        })
-        .collect();
+    .map_err(|error| match error {
+        PipelineError::Fit(e) => AnkleError::Fit(e),
+        PipelineError::Extract(e) => AnkleError::Extract(e.to_string()),
+    })?;
+    if invalid > 0 {
+        return Err(AnkleError::InvalidFrames {
+            trial: name.to_string(),
+            count: invalid,
+        });
+    }
+    if let Some((frame, status)) = unconverged {
+        return Err(AnkleError::Sqp {
+            trial: name.to_string(),
+            frame,
+            message: format!("not converged: {status:?}"),
+        });
+    }
     Ok(TrialAngles {
         name: name.to_string(),
         rows,

@@ -1,0 +1,323 @@
+//! One estimator of the dual transformation matrix from markers (conventions §7): the closed
+//! form (`closed-form`: the core's quaternion fit, unit or given weights) or the paper's
+//! estimator (`paper`: the SQP on `J` subject to (A.8), Section 2.2), with one per-frame
+//! status for both and one batch fit over frames — the core's `FitReference::fit_batch` for the
+//! closed form, one [`SqpSolver`] reused over the frames for the paper's.
+
+use std::fmt;
+use std::str::FromStr;
+
+use dualeuler_core::{BatchOutput, FitError, FitInput, FitOptions, FitReference, FrameStatus};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::sqp::{SqpError, SqpOptions, SqpSolver, SqpStatus};
+
+/// Frames the closed form's batch fit takes at a time (stack buffers of this many frames).
+const CHUNK: usize = 256;
+
+/// Which estimator fits the markers, with its settings.
+///
+/// # Examples
+/// ```
+/// use dualeuler::estimator::Estimator;
+/// let paper: Estimator = "paper".parse().unwrap();
+/// assert_eq!(paper.to_string(), "paper");
+/// assert_eq!(Estimator::default().to_string(), "closed-form");
+/// assert!("svd".parse::<Estimator>().is_err());
+/// ```
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub enum Estimator {
+    /// The closed form (conventions §7 `closed-form`).
+    ClosedForm(FitOptions),
+    /// The paper's SQP estimator ([`SqpSolver`]), started from the closed form.
+    Paper(SqpOptions),
+}
+
+/// The estimators' names, as parsed and printed ([`Estimator::name`]), in the order of the
+/// enum's variants.
+pub const ESTIMATOR_NAMES: [&str; 2] = ["closed-form", "paper"];
+
+impl Estimator {
+    /// The name of the estimator: one of [`ESTIMATOR_NAMES`].
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::ClosedForm(_) => ESTIMATOR_NAMES[0],
+            Self::Paper(_) => ESTIMATOR_NAMES[1],
+        }
+    }
+
+    /// The closed form's settings: its own, or those the paper's estimator starts from and
+    /// validates the markers with.
+    #[must_use]
+    pub fn fit_options(&self) -> &FitOptions {
+        match self {
+            Self::ClosedForm(options) => options,
+            Self::Paper(options) => &options.fit,
+        }
+    }
+
+    /// Fits every frame of `markers` (frame-major, `reference.len()` markers a frame; NaN marks
+    /// a missing marker) and hands each frame's fit to `sink(frame, fit)`, in frame order.
+    ///
+    /// # Errors
+    /// The reference's errors (too few or collinear markers, [`FitError::LengthMismatch`] when
+    /// `markers` is not whole frames) and an infinite coordinate ([`FitError::NotFinite`]);
+    /// `sink` has then seen some of the frames.
+    pub fn fit_frames(
+        &self,
+        reference: &[Vector3<f64>],
+        markers: &[Vector3<f64>],
+        mut sink: impl FnMut(usize, FrameFit),
+    ) -> Result<(), FitError> {
+        let closed = FitReference::new(reference, None, self.fit_options())?;
+        let m = reference.len();
+        if !markers.len().is_multiple_of(m) {
+            return Err(FitError::LengthMismatch {
+                input: FitInput::Current,
+                expected: markers.len() / m * m,
+                got: markers.len(),
+            });
+        }
+        match self {
+            Self::ClosedForm(_) => fit_closed_form(&closed, markers, &mut sink),
+            Self::Paper(options) => {
+                let mut solver = SqpSolver::new(*options);
+                for (n, frame) in markers.chunks_exact(m).enumerate() {
+                    sink(n, fit_paper(&mut solver, reference, frame)?);
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl Default for Estimator {
+    /// The closed form with its default settings.
+    fn default() -> Self {
+        Self::ClosedForm(FitOptions::default())
+    }
+}
+
+impl fmt::Display for Estimator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is none of [`ESTIMATOR_NAMES`].
+#[derive(Clone, PartialEq, Eq, Debug, thiserror::Error)]
+#[error("unknown estimator {0:?} (closed-form or paper)")]
+pub struct UnknownEstimator(pub String);
+
+impl FromStr for Estimator {
+    type Err = UnknownEstimator;
+
+    /// `closed-form` or `paper`, with default settings.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match ESTIMATOR_NAMES.iter().position(|&name| name == s) {
+            Some(0) => Ok(Self::ClosedForm(FitOptions::default())),
+            Some(_) => Ok(Self::Paper(SqpOptions::default())),
+            None => Err(UnknownEstimator(s.to_owned())),
+        }
+    }
+}
+
+/// The outcome of one frame's fit, for both estimators.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub enum FitStatus {
+    /// Fitted (the paper's estimator: converged).
+    #[default]
+    Valid,
+    /// Fewer than three usable markers.
+    TooFewMarkers,
+    /// The usable reference markers are (nearly) collinear.
+    Collinear,
+    /// The cross-covariance does not determine a unique rotation.
+    Degenerate,
+    /// The paper's estimator: its iteration limit came first (the last iterate is the fit).
+    IterationLimit,
+    /// The paper's estimator: the trust region shrank to nothing (the best iterate is the fit).
+    Stalled,
+    /// The paper's estimator: a QP subproblem failed (no fit).
+    SubproblemFailed,
+}
+
+impl FitStatus {
+    /// Whether the frame was fitted to the estimator's tolerances.
+    #[must_use]
+    pub fn is_valid(self) -> bool {
+        self == Self::Valid
+    }
+
+    /// Whether the frame has a fit at all (valid, or the paper's estimator's last or best
+    /// iterate).
+    #[must_use]
+    pub fn has_fit(self) -> bool {
+        matches!(self, Self::Valid | Self::IterationLimit | Self::Stalled)
+    }
+
+    /// The status of a frame error of the closed form's checks (`None` for the errors of the
+    /// whole call: lengths, weights, infinite coordinates).
+    #[must_use]
+    pub fn of_frame_error(error: &FitError) -> Option<Self> {
+        match error {
+            FitError::TooFewMarkers { .. } => Some(Self::TooFewMarkers),
+            FitError::Collinear { .. } => Some(Self::Collinear),
+            FitError::Degenerate { .. } => Some(Self::Degenerate),
+            _ => None,
+        }
+    }
+}
+
+impl From<FrameStatus> for FitStatus {
+    fn from(status: FrameStatus) -> Self {
+        match status {
+            FrameStatus::Valid => Self::Valid,
+            FrameStatus::TooFewMarkers => Self::TooFewMarkers,
+            FrameStatus::Collinear => Self::Collinear,
+            FrameStatus::Degenerate => Self::Degenerate,
+        }
+    }
+}
+
+impl From<SqpStatus> for FitStatus {
+    fn from(status: SqpStatus) -> Self {
+        match status {
+            SqpStatus::Converged => Self::Valid,
+            SqpStatus::IterationLimit => Self::IterationLimit,
+            SqpStatus::Stalled => Self::Stalled,
+            SqpStatus::Subproblem(_) => Self::SubproblemFailed,
+        }
+    }
+}
+
+/// One frame's fit, `r ≈ R r0 + t`; NaN numbers in a frame without a fit
+/// ([`FitStatus::has_fit`]).
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub struct FrameFit {
+    /// The outcome.
+    pub status: FitStatus,
+    /// `R`.
+    pub rotation: Matrix3<f64>,
+    /// `t`.
+    pub translation: Vector3<f64>,
+    /// RMS of `‖rᵢ − (R r0ᵢ + t)‖` over the markers present in both clouds (the closed form:
+    /// weighted as fitted).
+    pub rms: f64,
+    /// The paper's estimator: QP subproblems solved (0 for the closed form).
+    pub iterations: usize,
+    /// The paper's estimator: violation of (A.8) at the fit (0 for the closed form).
+    pub constraint_violation: f64,
+}
+
+impl FrameFit {
+    /// A frame without a fit.
+    #[must_use]
+    pub fn failed(status: FitStatus) -> Self {
+        Self {
+            status,
+            rotation: Matrix3::repeat(f64::NAN),
+            translation: Vector3::repeat(f64::NAN),
+            rms: f64::NAN,
+            iterations: 0,
+            constraint_violation: f64::NAN,
+        }
+    }
+}
+
+/// The closed form over the frames, [`CHUNK`] frames at a time through the core's batch fit.
+fn fit_closed_form(
+    closed: &FitReference<'_, f64>,
+    markers: &[Vector3<f64>],
+    sink: &mut impl FnMut(usize, FrameFit),
+) -> Result<(), FitError> {
+    let m = closed.markers();
+    let mut rotations = [Matrix3::zeros(); CHUNK];
+    let mut translations = [Vector3::zeros(); CHUNK];
+    let mut rms = [0.0; CHUNK];
+    let mut status = [FrameStatus::Valid; CHUNK];
+    for (c, block) in markers.chunks(CHUNK * m).enumerate() {
+        let k = block.len() / m;
+        closed.fit_batch(
+            block,
+            BatchOutput {
+                rotations: &mut rotations[..k],
+                translations: &mut translations[..k],
+                rms: &mut rms[..k],
+                status: &mut status[..k],
+                residuals: None,
+            },
+        )?;
+        for i in 0..k {
+            sink(
+                c * CHUNK + i,
+                FrameFit {
+                    status: status[i].into(),
+                    rotation: rotations[i],
+                    translation: translations[i],
+                    rms: rms[i],
+                    iterations: 0,
+                    constraint_violation: 0.0,
+                },
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The paper's estimator on one frame; its frame errors become statuses.
+fn fit_paper(
+    solver: &mut SqpSolver,
+    reference: &[Vector3<f64>],
+    frame: &[Vector3<f64>],
+) -> Result<FrameFit, FitError> {
+    let report = match solver.fit(reference, frame) {
+        Ok(report) => report,
+        Err(SqpError::Fit(error)) => {
+            return FitStatus::of_frame_error(&error)
+                .map(FrameFit::failed)
+                .ok_or(error);
+        }
+        Err(SqpError::Setup | SqpError::StartNotFinite) => {
+            return Ok(FrameFit::failed(FitStatus::SubproblemFailed));
+        }
+    };
+    let status = FitStatus::from(report.status);
+    if !status.has_fit() {
+        return Ok(FrameFit::failed(status));
+    }
+    let (rotation, translation) = (report.rotation(), report.translation());
+    Ok(FrameFit {
+        status,
+        rotation,
+        translation,
+        rms: rms_residual(reference, frame, &rotation, &translation, None),
+        iterations: report.iterations,
+        constraint_violation: report.constraint_violation,
+    })
+}
+
+/// The residual distances of a fit, `‖rᵢ − (R r0ᵢ + t)‖` (into `out` when given, NaN for
+/// missing markers), and their RMS over the markers present in both clouds: the paper's
+/// estimator's RMS (the core computes it for its closed form).
+pub fn rms_residual(
+    reference: &[Vector3<f64>],
+    frame: &[Vector3<f64>],
+    rotation: &Matrix3<f64>,
+    translation: &Vector3<f64>,
+    mut out: Option<&mut [f64]>,
+) -> f64 {
+    let (mut sum, mut used) = (0.0, 0.0);
+    for (i, (r0, r)) in reference.iter().zip(frame).enumerate() {
+        let e = (r - (rotation * r0 + translation)).norm();
+        if let Some(out) = out.as_deref_mut() {
+            out[i] = e;
+        }
+        if e.is_finite() {
+            sum += e * e;
+            used += 1.0;
+        }
+    }
+    (sum / used).sqrt()
+}

@@ -1,0 +1,137 @@
+//! Markers → dual Euler angles (conventions §5, §7): each frame fitted by the chosen
+//! [`Estimator`], the frames with a fit extracted in the given sequence, the continuity option
+//! carried across the whole series ([`Continuity`]). The one fit-then-extract path of the ankle
+//! study, the marker trials, the command line and the Python binding.
+
+use dualeuler_core::{
+    BatchError, Continuity, DualEulerExtraction, ExtractOptions, FitError, Sequence, extract_each,
+};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::estimator::{Estimator, FrameFit};
+
+/// Frames extracted at a time (the core's batch extraction runs over them).
+const CHUNK: usize = 256;
+
+/// Why [`dual_euler_angles`] stopped.
+#[derive(Clone, Copy, PartialEq, Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The fit's errors of the whole call (the reference, lengths, an infinite coordinate).
+    #[error("marker fit: {0}")]
+    Fit(#[from] FitError),
+    /// A fitted motion was rejected by the extraction (not a rigid motion: a non-finite
+    /// translation).
+    #[error("dual Euler extraction: {0}")]
+    Extract(#[from] BatchError),
+}
+
+/// The dual Euler angles of every frame of `markers` (frame-major, `reference.len()` markers a
+/// frame, NaN for missing ones) relative to `reference`: each frame is fitted by `estimator`;
+/// the frames with a fit ([`FitStatus::has_fit`](crate::estimator::FitStatus::has_fit)) are
+/// extracted in `sequence` with `options` (continuity across the frames with a fit). Each frame
+/// goes to `sink(frame, fit, extraction)` in frame order, `extraction` `None` where there is no
+/// fit.
+///
+/// # Errors
+/// [`PipelineError::Fit`] for the fit's errors of the whole call, [`PipelineError::Extract`]
+/// (with the frame's index) when a fitted motion is not a rigid motion; `sink` has then seen
+/// the frames before.
+///
+/// # Examples
+/// ```
+/// use dualeuler::estimator::Estimator;
+/// use dualeuler::pipeline::dual_euler_angles;
+/// use dualeuler_core::{ExtractOptions, Sequence};
+/// use nalgebra::{Rotation3, Vector3};
+/// let reference = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(30.0, 0.0, 0.0),
+///                  Vector3::new(0.0, 30.0, 0.0), Vector3::new(10.0, 10.0, 25.0)];
+/// let r = Rotation3::from_euler_angles(0.1, -0.2, 0.3); // about x, y, z: ZYX angles (0.3, −0.2, 0.1)
+/// let markers: Vec<_> = reference.iter().map(|p| r * p + Vector3::new(5.0, 0.0, 0.0)).collect();
+/// let mut angles = Vec::new();
+/// dual_euler_angles(&reference, &markers, Sequence::ZYX, &"paper".parse().unwrap(),
+///                   &ExtractOptions::default(), |_, fit, e| {
+///     assert!(fit.status.is_valid());
+///     angles.push(e.unwrap().angles.angles());
+/// }).unwrap();
+/// assert!((angles[0][0] - 0.3).abs() < 1e-9 && (angles[0][2] - 0.1).abs() < 1e-9);
+/// ```
+pub fn dual_euler_angles(
+    reference: &[Vector3<f64>],
+    markers: &[Vector3<f64>],
+    sequence: Sequence,
+    estimator: &Estimator,
+    options: &ExtractOptions<f64>,
+    mut sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
+) -> Result<(), PipelineError> {
+    let mut series = Series {
+        sequence,
+        options: ExtractOptions {
+            continuous: false,
+            ..*options
+        },
+        continuity: Continuity::new(options.continuous),
+        pending: Vec::with_capacity(CHUNK),
+    };
+    let mut failed = None;
+    estimator.fit_frames(reference, markers, |n, fit| {
+        if failed.is_none() {
+            series.pending.push((n, fit));
+            if series.pending.len() == CHUNK {
+                failed = series.flush(&mut sink).err();
+            }
+        }
+    })?;
+    if let Some(error) = failed {
+        return Err(error.into());
+    }
+    Ok(series.flush(&mut sink)?)
+}
+
+/// The frames fitted but not yet extracted, and the extraction's state across them.
+struct Series {
+    sequence: Sequence,
+    /// The options of each chunk's extraction (continuity is [`Self::continuity`]'s).
+    options: ExtractOptions<f64>,
+    continuity: Continuity<f64>,
+    pending: Vec<(usize, FrameFit)>,
+}
+
+impl Series {
+    /// Extracts the pending frames with a fit and hands every pending frame to `sink`.
+    fn flush(
+        &mut self,
+        sink: &mut impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
+    ) -> Result<(), BatchError> {
+        let fitted: Vec<usize> = (0..self.pending.len())
+            .filter(|&i| self.pending[i].1.status.has_fit())
+            .collect();
+        let rotations: Vec<Matrix3<f64>> =
+            fitted.iter().map(|&i| self.pending[i].1.rotation).collect();
+        let translations: Vec<Vector3<f64>> = fitted
+            .iter()
+            .map(|&i| self.pending[i].1.translation)
+            .collect();
+        let mut extractions = Vec::with_capacity(fitted.len());
+        extract_each(
+            self.sequence,
+            &rotations,
+            &translations,
+            &self.options,
+            |_, e| extractions.push(self.continuity.next(e)),
+        )
+        .map_err(|error| match error {
+            BatchError::Frame { index, error } => BatchError::Frame {
+                index: self.pending[fitted[index]].0,
+                error,
+            },
+            other @ BatchError::LengthMismatch { .. } => other,
+        })?;
+        let mut extracted = fitted.iter().zip(&extractions).peekable();
+        for (i, (n, fit)) in self.pending.iter().enumerate() {
+            let e = extracted.next_if(|(j, _)| **j == i).map(|(_, e)| e);
+            sink(*n, fit, e);
+        }
+        self.pending.clear();
+        Ok(())
+    }
+}
