@@ -1,12 +1,16 @@
 //! `fit` (the closed-form marker fit, conventions §7 `closed-form`, and the paper's SQP
 //! estimator, `method="paper"`) and its result class `FitReport`.
 //!
-//! [`Fitter`] fits one frame with `dualeuler-core`'s `FitReference` or the root package's
-//! `sqp::SqpSolver` (one per call, reused over its frames); `fit_py` and `dual_euler_angles` ([`crate::pipeline`]) loop over the frames
-//! of the caller's marker array (borrowed, not copied) and write straight into numpy arrays.
+//! `method=` names the root package's `Estimator` (its name table), and the per-frame
+//! statuses are its `FitStatus`. [`Fitter`] fits one frame of it with `dualeuler-core`'s
+//! `FitReference` (weights and per-marker residuals, which the root package's batch fit does
+//! not take) or one `SqpSolver` reused over the call's frames; `fit_py` and
+//! `dual_euler_angles` ([`crate::pipeline`]) loop over the frames of the caller's marker array
+//! (borrowed, not copied) and write straight into numpy arrays.
 
 use std::ffi::CString;
 
+use dualeuler::estimator::{ESTIMATOR_NAMES, Estimator, FitStatus, FrameFit, rms_residual};
 use dualeuler::sqp::{Escape, SqpError, SqpOptions, SqpSolver, SqpStatus};
 use dualeuler_core::{
     BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
@@ -30,27 +34,7 @@ use crate::extraction::CHUNK;
 /// A float64 numpy array of any shape.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
 
-/// The outcome of one frame, as the Python `status` strings [`STATUS_NAMES`].
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-#[repr(u8)]
-pub(crate) enum Status {
-    /// Fitted (for `method="paper"`: converged).
-    Valid = 0,
-    /// Fewer than three usable markers.
-    TooFewMarkers = 1,
-    /// The usable reference markers are (nearly) collinear.
-    Collinear = 2,
-    /// The cross-covariance does not determine a unique rotation.
-    Degenerate = 3,
-    /// `method="paper"`: the iteration limit came first (the last iterate is returned).
-    IterationLimit = 4,
-    /// `method="paper"`: the trust region shrank to nothing (the best iterate is returned).
-    Stalled = 5,
-    /// `method="paper"`: a QP subproblem failed (no result).
-    QpFailed = 6,
-}
-
-/// The `status` strings, indexed by [`Status`].
+/// The `status` strings, indexed by [`status_index`].
 const STATUS_NAMES: [&str; 7] = [
     "valid",
     "too_few_markers",
@@ -83,78 +67,59 @@ const STATUS_TEXT: [[u32; STATUS_WIDTH]; 7] = {
     text
 };
 
-impl Status {
-    /// The status of a frame of the core's batch fit.
-    pub(crate) const fn from_frame(status: FrameStatus) -> Self {
-        match status {
-            FrameStatus::Valid => Self::Valid,
-            FrameStatus::TooFewMarkers => Self::TooFewMarkers,
-            FrameStatus::Collinear => Self::Collinear,
-            FrameStatus::Degenerate => Self::Degenerate,
-        }
-    }
-
-    /// A short reason, for messages.
-    pub(crate) const fn describe(self) -> &'static str {
-        match self {
-            Self::Valid => "fitted",
-            Self::TooFewMarkers => "too few markers (fewer than 3 usable)",
-            Self::Collinear => "the usable reference markers are (nearly) collinear",
-            Self::Degenerate => "the markers do not determine a unique rotation",
-            Self::IterationLimit => "the SQP reached its iteration limit",
-            Self::Stalled => "the SQP stalled",
-            Self::QpFailed => "a QP subproblem failed",
-        }
+/// The index of `status` in [`STATUS_NAMES`] (and the failure counts).
+pub(crate) const fn status_index(status: FitStatus) -> usize {
+    match status {
+        FitStatus::Valid => 0,
+        FitStatus::TooFewMarkers => 1,
+        FitStatus::Collinear => 2,
+        FitStatus::Degenerate => 3,
+        FitStatus::IterationLimit => 4,
+        FitStatus::Stalled => 5,
+        FitStatus::SubproblemFailed => 6,
     }
 }
 
-/// The estimator named by `method=`.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub(crate) enum Method {
-    /// `"closed-form"`: the core's weighted least squares (Horn/QCP with a Kabsch fallback).
-    ClosedForm,
-    /// `"paper"`: the paper's SQP on (A.8) (root package `dualeuler::sqp`).
-    Paper,
-}
-
-impl Method {
-    /// The method of a `method=` string.
-    ///
-    /// # Errors
-    /// `ValueError` naming the accepted methods.
-    pub(crate) fn parse(method: &str) -> PyResult<Self> {
-        match method {
-            "closed-form" => Ok(Self::ClosedForm),
-            "paper" => Ok(Self::Paper),
-            other => Err(PyValueError::new_err(format!(
-                "method must be \"closed-form\" or \"paper\", got {other:?}"
-            ))),
-        }
+/// A short reason for a frame's status, for messages.
+pub(crate) const fn describe(status: FitStatus) -> &'static str {
+    match status {
+        FitStatus::Valid => "fitted",
+        FitStatus::TooFewMarkers => "too few markers (fewer than 3 usable)",
+        FitStatus::Collinear => "the usable reference markers are (nearly) collinear",
+        FitStatus::Degenerate => "the markers do not determine a unique rotation",
+        FitStatus::IterationLimit => "the SQP reached its iteration limit",
+        FitStatus::Stalled => "the SQP stalled",
+        FitStatus::SubproblemFailed => "a QP subproblem failed",
     }
 }
 
-/// The fit of one frame.
-#[derive(Clone, Copy, PartialEq, Debug)]
-pub(crate) struct FrameFit {
-    /// `R`.
-    pub rotation: Matrix3<f64>,
-    /// `t`: `r ≈ R r0 + t`.
-    pub translation: Vector3<f64>,
-    /// Weighted RMS residual.
-    pub rms: f64,
-    /// `method="paper"`: QP subproblems solved (0 for the closed form).
-    pub iterations: usize,
-    /// `method="paper"`: `max |c(x)|` of the constraints (0 for the closed form).
-    pub constraint_violation: f64,
-    /// [`Status::Valid`], [`Status::IterationLimit`] or [`Status::Stalled`].
-    pub status: Status,
+/// The estimator named by `method=` (the root package's names) with default settings, the
+/// paper's with its global-minimum search as `global_search=` says.
+///
+/// # Errors
+/// `ValueError` naming the accepted methods, or for `global_search` with the closed form.
+fn estimator(method: &str, global_search: Option<bool>) -> PyResult<Estimator> {
+    match (method.parse(), global_search) {
+        (Ok(Estimator::ClosedForm(_)), Some(_)) => Err(PyValueError::new_err(
+            "global_search applies to method=\"paper\" only",
+        )),
+        (Ok(Estimator::Paper(sqp)), Some(false)) => Ok(Estimator::Paper(SqpOptions {
+            escape: Escape::Never,
+            ..sqp
+        })),
+        (Ok(estimator), _) => Ok(estimator),
+        (Err(_), _) => Err(PyValueError::new_err(format!(
+            "method must be {}, got {method:?}",
+            ESTIMATOR_NAMES.map(|name| format!("{name:?}")).join(" or ")
+        ))),
+    }
 }
 
 /// Why one frame has no fit.
 #[derive(Clone, PartialEq, Debug)]
 pub(crate) enum FrameFailure {
     /// Flagged in the outputs (a single frame raises `FitError` with the message).
-    Flagged(Status, String),
+    Flagged(FitStatus, String),
     /// Raised for the whole call (an infinite coordinate).
     Fatal(CoreFitError),
 }
@@ -174,31 +139,26 @@ pub(crate) enum Fitter<'a> {
 }
 
 impl<'a> Fitter<'a> {
-    /// The fitter of `method` for `reference` (`escape`: the paper's global-minimum search).
+    /// The fitter of `estimator` for `reference`.
     ///
     /// # Errors
     /// The core's reference and weight errors; `ValueError` for weights with the paper's
     /// method (its objective (A.8) has no weights).
     pub(crate) fn new(
-        method: Method,
+        estimator: &Estimator,
         reference: &'a [Vector3<f64>],
         weights: Option<&'a [f64]>,
-        options: &FitOptions,
-        escape: Escape,
     ) -> PyResult<Self> {
-        let closed = FitReference::new(reference, weights, options).map_err(|e| fit_error(&e))?;
-        match method {
-            Method::ClosedForm => Ok(Self::ClosedForm(closed)),
-            Method::Paper if weights.is_some() => Err(PyValueError::new_err(
+        let closed = FitReference::new(reference, weights, estimator.fit_options())
+            .map_err(|e| fit_error(&e))?;
+        match estimator {
+            Estimator::ClosedForm(_) => Ok(Self::ClosedForm(closed)),
+            Estimator::Paper(_) if weights.is_some() => Err(PyValueError::new_err(
                 "weights are not supported by method=\"paper\" (the paper's objective is unweighted)",
             )),
-            Method::Paper => Ok(Self::Paper {
+            Estimator::Paper(options) => Ok(Self::Paper {
                 reference,
-                solver: Box::new(SqpSolver::new(SqpOptions {
-                    fit: *options,
-                    escape,
-                    ..SqpOptions::default()
-                })),
+                solver: Box::new(SqpSolver::new(*options)),
             }),
         }
     }
@@ -218,7 +178,7 @@ impl<'a> Fitter<'a> {
                     rms: report.rms,
                     iterations: 0,
                     constraint_violation: 0.0,
-                    status: Status::Valid,
+                    status: FitStatus::Valid,
                 }),
                 Err(e) => Err(failure(&e)),
             },
@@ -237,68 +197,37 @@ impl<'a> Fitter<'a> {
                         }
                         return Err(failure(&e));
                     }
-                    Err(e) => return flagged(Status::QpFailed, e.to_string(), residuals),
-                };
-                let status = match report.status {
-                    SqpStatus::Converged => Status::Valid,
-                    SqpStatus::IterationLimit => Status::IterationLimit,
-                    SqpStatus::Stalled => Status::Stalled,
-                    SqpStatus::Subproblem(why) => {
-                        return flagged(
-                            Status::QpFailed,
-                            format!("a QP subproblem failed: {why:?}"),
-                            residuals,
-                        );
+                    Err(e) => {
+                        return flagged(FitStatus::SubproblemFailed, e.to_string(), residuals);
                     }
                 };
+                if let SqpStatus::Subproblem(why) = report.status {
+                    return flagged(
+                        FitStatus::SubproblemFailed,
+                        format!("a QP subproblem failed: {why:?}"),
+                        residuals,
+                    );
+                }
                 let (rotation, translation) = (report.rotation(), report.translation());
                 Ok(FrameFit {
                     rotation,
                     translation,
-                    rms: residuals_of(reference, frame, &rotation, &translation, residuals),
+                    rms: rms_residual(reference, frame, &rotation, &translation, residuals),
                     iterations: report.iterations,
                     constraint_violation: report.constraint_violation,
-                    status,
+                    status: FitStatus::from(report.status),
                 })
             }
         }
     }
 }
 
-/// The residual distances of a given fit (the core computes them only for its closed form):
-/// `‖rᵢ − (R r0ᵢ + t)‖` into `out` (NaN for missing markers), and their RMS over the markers
-/// present in both clouds.
-fn residuals_of(
-    reference: &[Vector3<f64>],
-    frame: &[Vector3<f64>],
-    rotation: &Matrix3<f64>,
-    translation: &Vector3<f64>,
-    out: Option<&mut [f64]>,
-) -> f64 {
-    let (mut sum, mut used) = (0.0, 0.0);
-    let mut out = out;
-    for (i, (r0, r)) in reference.iter().zip(frame).enumerate() {
-        let e = (r - (rotation * r0 + translation)).norm();
-        if let Some(out) = out.as_deref_mut() {
-            out[i] = e;
-        }
-        if e.is_finite() {
-            sum += e * e;
-            used += 1.0;
-        }
-    }
-    (sum / used).sqrt()
-}
-
 /// The [`FrameFailure`] of a core fit error.
 fn failure(error: &CoreFitError) -> FrameFailure {
-    let status = match error {
-        CoreFitError::TooFewMarkers { .. } => Status::TooFewMarkers,
-        CoreFitError::Collinear { .. } => Status::Collinear,
-        CoreFitError::Degenerate { .. } => Status::Degenerate,
-        _ => return FrameFailure::Fatal(*error),
-    };
-    FrameFailure::Flagged(status, error.to_string())
+    match FitStatus::of_frame_error(error) {
+        Some(status) => FrameFailure::Flagged(status, error.to_string()),
+        None => FrameFailure::Fatal(*error),
+    }
 }
 
 /// The Python exception of a core fit error.
@@ -323,12 +252,9 @@ pub(crate) struct FitArgs<'py> {
     pub weights: Option<Frames>,
     /// `M`.
     pub count: usize,
-    /// The fit options.
-    pub options: FitOptions,
-    /// The estimator.
-    pub method: Method,
-    /// `method="paper"`: whether the SQP searches for the global minimum (`global_search=`).
-    pub escape: Escape,
+    /// The estimator with its settings (`method=`, `collinearity_tolerance=`,
+    /// `global_search=`).
+    pub estimator: Estimator,
 }
 
 impl<'py> FitArgs<'py> {
@@ -345,16 +271,7 @@ impl<'py> FitArgs<'py> {
         method: &str,
         global_search: Option<bool>,
     ) -> PyResult<Self> {
-        let method = Method::parse(method)?;
-        let escape = match (method, global_search) {
-            (Method::ClosedForm, Some(_)) => {
-                return Err(PyValueError::new_err(
-                    "global_search applies to method=\"paper\" only",
-                ));
-            }
-            (Method::Paper, Some(false)) => Escape::Never,
-            _ => SqpOptions::default().escape,
-        };
+        let mut estimator = estimator(method, global_search)?;
         let reference_array = real_array(reference, "reference")?;
         let count = match reference_array.shape() {
             [m, 3] => *m,
@@ -404,14 +321,19 @@ impl<'py> FitArgs<'py> {
             markers,
             weights,
             count,
-            options: FitOptions {
-                collinearity_tolerance: non_negative(
-                    collinearity_tolerance,
-                    "collinearity_tolerance",
-                )?,
+            estimator: {
+                let fit = FitOptions {
+                    collinearity_tolerance: non_negative(
+                        collinearity_tolerance,
+                        "collinearity_tolerance",
+                    )?,
+                };
+                match &mut estimator {
+                    Estimator::ClosedForm(options) => *options = fit,
+                    Estimator::Paper(options) => options.fit = fit,
+                }
+                estimator
             },
-            method,
-            escape,
         })
     }
 
@@ -422,11 +344,9 @@ impl<'py> FitArgs<'py> {
     pub(crate) fn job(&self) -> PyResult<FitJob<'_>> {
         Ok(FitJob {
             fitter: Fitter::new(
-                self.method,
+                &self.estimator,
                 &self.reference,
                 self.weights.as_ref().map(|w| w.data.as_slice()),
-                &self.options,
-                self.escape,
             )?,
             markers: self.markers.vectors()?,
             m: self.count,
@@ -454,7 +374,7 @@ pub(crate) struct FitJob<'a> {
 /// The frames that could not be fitted in one call.
 #[derive(Clone, PartialEq, Debug, Default)]
 pub(crate) struct Failures {
-    /// How many, per [`Status`] code.
+    /// How many, per status ([`status_index`]).
     pub counts: [usize; 7],
     /// The first one: its index and the core's reason.
     pub first: Option<(usize, String)>,
@@ -462,8 +382,8 @@ pub(crate) struct Failures {
 
 impl Failures {
     /// Records that frame `n` was flagged with `status`.
-    pub(crate) fn add(&mut self, n: usize, status: Status, message: String) {
-        self.counts[status as usize] += 1;
+    pub(crate) fn add(&mut self, n: usize, status: FitStatus, message: String) {
+        self.counts[status_index(status)] += 1;
         if self.first.is_none() {
             self.first = Some((n, message));
         }
@@ -811,7 +731,7 @@ struct FitOut<'a> {
 impl FitOut<'_> {
     /// Frame `n`'s rotation (its translation is in place), dual part, validity and status.
     #[inline(always)]
-    fn put_fitted(&mut self, n: usize, rotation: &Matrix3<f64>, status: Status) {
+    fn put_fitted(&mut self, n: usize, rotation: &Matrix3<f64>, status: FitStatus) {
         let t = self.translation[n];
         let dual = DualMatrix3::from_rotation_translation(rotation, &t);
         put_rows(rotation, &mut self.rotation[9 * n..9 * n + 9]);
@@ -822,7 +742,7 @@ impl FitOut<'_> {
     }
 
     /// Marks frame `n` as without a fit: NaN outputs (residuals are the fitter's), not valid.
-    fn put_invalid(&mut self, n: usize, status: Status) {
+    fn put_invalid(&mut self, n: usize, status: FitStatus) {
         self.rotation[9 * n..9 * n + 9].fill(f64::NAN);
         self.dual[9 * n..9 * n + 9].fill(f64::NAN);
         self.translation[n] = Vector3::repeat(f64::NAN);
@@ -834,9 +754,9 @@ impl FitOut<'_> {
         }
     }
 
-    fn put_status(&mut self, n: usize, status: Status) {
+    fn put_status(&mut self, n: usize, status: FitStatus) {
         self.status[STATUS_WIDTH * n..STATUS_WIDTH * (n + 1)]
-            .copy_from_slice(&STATUS_TEXT[status as usize]);
+            .copy_from_slice(&STATUS_TEXT[status_index(status)]);
     }
 
     /// The first valid frame whose rotation or translation is not finite (searched only when
@@ -929,11 +849,11 @@ fn fit_chunks(
         )?;
         for (n, (rotation, s)) in frames.zip(rotations.iter().zip(&status)) {
             if s.is_valid() {
-                out.put_fitted(n, rotation, Status::Valid);
+                out.put_fitted(n, rotation, FitStatus::Valid);
             } else {
-                let failed = Status::from_frame(*s);
+                let failed = FitStatus::from(*s);
                 out.put_invalid(n, failed);
-                failures.add(n, failed, failed.describe().to_owned());
+                failures.add(n, failed, describe(failed).to_owned());
             }
         }
     }
@@ -1066,7 +986,13 @@ pub(crate) fn fit_py<'py>(
     )?;
     let mut job = args.job()?;
     let (count, batched) = (job.count, job.batched);
-    let arrays = FitArrays::new(py, count, batched, job.m, args.method == Method::Paper)?;
+    let arrays = FitArrays::new(
+        py,
+        count,
+        batched,
+        job.m,
+        matches!(args.estimator, Estimator::Paper(_)),
+    )?;
     let failures = arrays
         .fill(|out| fit_frames(&mut job, out))?
         .map_err(|(n, e)| frame_fit_error(n, &e, batched))?;

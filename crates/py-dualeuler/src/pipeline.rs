@@ -7,6 +7,7 @@
 
 use std::slice;
 
+use dualeuler::estimator::FitStatus;
 use dualeuler_core::{
     BatchError, BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, FitError as CoreFitError,
     FitReference, FrameStatus, ORTHOGONALITY_TOLERANCE,
@@ -19,7 +20,7 @@ use crate::extraction::{
     CHUNK, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut, default_lock_threshold,
 };
 use crate::fit::{
-    Failures, FitArgs, FitJob, Fitter, FrameFailure, Status, fit_chunk, frame_fit_error,
+    Failures, FitArgs, FitJob, Fitter, FrameFailure, describe, fit_chunk, frame_fit_error,
 };
 
 /// Why the loop stopped.
@@ -39,7 +40,7 @@ struct Results<'o, 'a> {
 
 impl Results<'_, '_> {
     /// Frame `n` could not be fitted: NaN outputs, counted for the warning.
-    fn failed(&mut self, n: usize, status: Status, message: String) {
+    fn failed(&mut self, n: usize, status: FitStatus, message: String) {
         self.out.put_invalid(n);
         self.failures.add(n, status, message);
     }
@@ -128,8 +129,8 @@ fn fit_and_extract_chunks(
                 )
                 .map_err(Stop::Extract)?;
             if end < k {
-                let failed = Status::from_frame(status[end]);
-                results.failed(first + end, failed, failed.describe().to_owned());
+                let failed = FitStatus::from(status[end]);
+                results.failed(first + end, failed, describe(failed).to_owned());
             }
             start = end + 1;
         }
