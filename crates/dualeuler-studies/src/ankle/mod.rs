@@ -905,12 +905,14 @@ pub struct TrialAngles {
 }
 
 /// Dual Euler angles (`ZYX`, continuous) of the foot relative to the shank for every cycle of
-/// a trial: B.3–B.5 → smoothing → closed-form fit → extraction.
+/// a trial: B.3–B.5 → smoothing → [`AnkleOptions::estimator`]'s fit → extraction
+/// ([`dual_euler_angles`]).
 ///
 /// # Errors
 ///
 /// [`AnkleError::Anatomy`], [`AnkleError::Smooth`], [`AnkleError::Fit`],
-/// [`AnkleError::InvalidFrames`], [`AnkleError::Extract`].
+/// [`AnkleError::InvalidFrames`], [`AnkleError::Sqp`] (the paper's estimator did not converge
+/// on a frame), [`AnkleError::Extract`].
 pub fn trial_angles(
     name: &str,
     calibration: &Calibration,
