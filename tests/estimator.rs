@@ -21,7 +21,7 @@ fn reference() -> Vec<Vector3<f64>> {
 /// `frames` noisy frames of the reference; frame 3 misses two markers, frame 5 one (when there
 /// are that many).
 fn markers(frames: usize) -> Vec<Vector3<f64>> {
-    let mut rng = Rng(10);
+    let mut rng = Rng::new(10);
     let mut out = Vec::new();
     for _ in 0..frames {
         let (r, t) = (rng.rotation(), rng.vector(100.0));
