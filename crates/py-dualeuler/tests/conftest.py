@@ -5,6 +5,12 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 import pytest
+from hypothesis import settings
+
+# Property tests draw the same examples on every run and every clone (no example database):
+# a failure is reproducible, and a suite that passes once passes again.
+settings.register_profile("deterministic", derandomize=True, database=None)
+settings.load_profile("deterministic")
 
 Floats = npt.NDArray[np.float64]
 

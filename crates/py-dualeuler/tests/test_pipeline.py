@@ -241,7 +241,10 @@ def test_paper_global_search(rng: np.random.Generator) -> None:
 )
 def test_shapes(n: int | None, m: int, seed: int) -> None:
     rng = np.random.default_rng(seed)
-    reference = rng.uniform(-50, 50, size=(m, 3))
+    # a right triangle of 40 mm legs, turned at random, and further points anywhere: never
+    # collinear, so every draw is a valid cluster
+    triangle = np.array([[0.0, 0, 0], [40, 0, 0], [0, 40, 0]]) @ random_rotations(rng, 1)[0].T
+    reference = np.vstack([triangle, rng.uniform(-50, 50, size=(m - 3, 3))])
     frames = 1 if n is None else n
     R, t = random_rotations(rng, frames), rng.normal(size=(frames, 3))
     markers = moved(reference, R, t)
