@@ -16,6 +16,10 @@
 //! chunk 0 39 0.012345678
 //! end records=1 bytes=39
 //! ```
+//!
+//! Each chunk starts where the one before it ended (the first at 0) and its time is a
+//! non-negative, finite number of seconds; [`Sidecar::parse`] refuses any other line with
+//! [`Error::BadCapture`] naming the line (counted from 1).
 
 use std::fs::File;
 use std::io::Write;
@@ -82,6 +86,28 @@ pub struct Chunk {
     pub len: usize,
     /// Receive time since the session start.
     pub time: Duration,
+}
+
+impl Chunk {
+    /// The offset after this chunk, if it starts at `expected` (chunks follow each other
+    /// without gap or overlap) and ends within the 2⁶⁴ bytes an offset can name.
+    pub(crate) fn end_after(&self, expected: u64) -> std::result::Result<u64, String> {
+        if self.offset != expected {
+            return Err(format!(
+                "chunk at offset {} where {expected} was expected",
+                self.offset
+            ));
+        }
+        u64::try_from(self.len)
+            .ok()
+            .and_then(|len| self.offset.checked_add(len))
+            .ok_or_else(|| {
+                format!(
+                    "chunk at offset {} of {} bytes ends beyond 2^64",
+                    self.offset, self.len
+                )
+            })
+    }
 }
 
 /// The sidecar path for a capture: `session.bin` → `session.meta`.
@@ -159,7 +185,8 @@ pub struct Sidecar {
     pub end: Option<(u64, u64)>,
 }
 
-fn bad(line: usize, what: &str) -> Error {
+/// A malformed sidecar line; `line` counts from 1 (the `fob-capture 1` line).
+fn bad(line: usize, what: impl std::fmt::Display) -> Error {
     Error::BadCapture(format!("sidecar line {line}: {what}"))
 }
 
@@ -181,8 +208,10 @@ impl Sidecar {
         let mut birds = Vec::new();
         let mut chunks = Vec::new();
         let mut end = None;
-        for (i, line) in lines {
-            let is_last = i + 1 == n_lines;
+        let mut next_offset = 0;
+        for (index, line) in lines {
+            let i = index + 1;
+            let is_last = i == n_lines;
             let mut f = line.split_whitespace();
             let key = f.next().unwrap_or("");
             let rest: Vec<&str> = f.collect();
@@ -199,11 +228,11 @@ impl Sidecar {
                             .ok_or_else(|| bad(i, "quaternion"))?
                     }
                     "bird" => birds.push(parse_bird(&rest, i)?),
-                    "chunk" => chunks.push(Chunk {
-                        offset: num(&rest, 0, i)?,
-                        len: num(&rest, 1, i)?,
-                        time: Duration::from_secs_f64(num::<f64>(&rest, 2, i)?.max(0.0)),
-                    }),
+                    "chunk" => {
+                        let c = parse_chunk(&rest, i)?;
+                        next_offset = c.end_after(next_offset).map_err(|what| bad(i, what))?;
+                        chunks.push(c);
+                    }
                     "end" => {
                         let kv = |k: &str| {
                             rest.iter()
@@ -250,6 +279,21 @@ fn num<T: std::str::FromStr>(rest: &[&str], k: usize, line: usize) -> Result<T> 
     rest.get(k)
         .and_then(|s| s.parse().ok())
         .ok_or_else(|| bad(line, "bad number"))
+}
+
+fn parse_chunk(rest: &[&str], line: usize) -> Result<Chunk> {
+    let time = rest.get(2).copied().unwrap_or("");
+    Ok(Chunk {
+        offset: num(rest, 0, line)?,
+        len: num(rest, 1, line)?,
+        // Negative, NaN, infinite or beyond u64::MAX seconds are no receive time.
+        time: Duration::try_from_secs_f64(num(rest, 2, line)?).map_err(|_| {
+            bad(
+                line,
+                format!("chunk time {time:?} is not a time in seconds"),
+            )
+        })?,
+    })
 }
 
 fn parse_bird(rest: &[&str], line: usize) -> Result<BirdLayout> {

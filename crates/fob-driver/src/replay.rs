@@ -71,13 +71,10 @@ impl Replay {
     pub fn from_parts(sidecar: Sidecar, data: Vec<u8>) -> Result<Replay> {
         let mut chunks = Vec::with_capacity(sidecar.chunks.len());
         let mut offset = 0u64;
-        for c in &sidecar.chunks {
-            if c.offset != offset {
-                return Err(Error::BadCapture(format!(
-                    "chunk at offset {} where {offset} was expected",
-                    c.offset
-                )));
-            }
+        for (k, c) in sidecar.chunks.iter().enumerate() {
+            let end = c
+                .end_after(offset)
+                .map_err(|what| Error::BadCapture(format!("chunk {k}: {what}")))?;
             let avail = (data.len() as u64).saturating_sub(offset) as usize;
             if avail == 0 {
                 break;
@@ -86,7 +83,7 @@ impl Replay {
                 len: c.len.min(avail),
                 ..*c
             });
-            offset += c.len as u64;
+            offset = end;
         }
         Ok(Replay {
             header: sidecar.header,
