@@ -113,6 +113,8 @@ enum Check {
     WrongAddress(u8),
     /// Complete and addressed correctly, but followed by a byte without the phasing bit.
     Unconfirmed(usize),
+    /// Complete and addressed correctly; the byte that would confirm it has not arrived.
+    AwaitingConfirmation(usize),
 }
 
 /// Stateful sans-IO record decoder.
@@ -122,6 +124,10 @@ pub struct Decoder {
     options: Options,
     buf: Vec<u8>,
     pos: usize,
+    /// Stream offset of `buf[0]`: bytes pushed before it and since drained or cleared.
+    drained: u64,
+    /// Stream offset just after the last record yielded.
+    record_end: u64,
     /// Index of the Bird expected next in group mode (the layout order).
     next: usize,
     /// The last item was a record taken in order (no bytes dropped since).
@@ -171,6 +177,8 @@ impl Decoder {
             options,
             buf: Vec::with_capacity(256),
             pos: 0,
+            drained: 0,
+            record_end: 0,
             next: 0,
             synced: true,
             skipped: 0,
@@ -200,9 +208,18 @@ impl Decoder {
         self.buf.len() - self.pos
     }
 
+    /// Stream offset (counted like [`DecoderStats::bytes_in`]) just after the last record
+    /// yielded: its last byte came with the push that covers offset `record_end() - 1`,
+    /// which may be the push before the one that yielded it (a record that a longer one
+    /// could begin like waits for the byte after it, the next record's phasing byte).
+    pub fn record_end(&self) -> u64 {
+        self.record_end
+    }
+
     /// Drop buffered bytes (after the host clears the port's input), counting them.
     pub fn clear(&mut self) {
         self.stats.dropped_bytes += self.pending_bytes() as u64;
+        self.drained += self.buf.len() as u64;
         self.buf.clear();
         self.pos = 0;
         self.next = 0;
@@ -215,6 +232,7 @@ impl Decoder {
         self.finished = false;
         if self.pos > 0 && (self.pos == self.buf.len() || self.pos >= 4096) {
             self.buf.drain(..self.pos);
+            self.drained += self.pos as u64;
             self.pos = 0;
         }
         self.buf.extend_from_slice(bytes);
@@ -297,7 +315,7 @@ impl Decoder {
         if confirm {
             match avail.get(len) {
                 Some(b) if b & 0x80 == 0 => return Check::Unconfirmed(len),
-                None if !self.finished => return Check::Pending,
+                None if !self.finished => return Check::AwaitingConfirmation(len),
                 _ => {}
             }
         }
@@ -306,23 +324,35 @@ impl Decoder {
 
     /// `None`: try again (a byte was dropped); `Some(None)`: need more input.
     ///
-    /// The Bird expected next (group mode: cyclic order, MAN p.129) is tried first and
-    /// needs no confirmation, so a clean stream decodes each record as soon as its last
-    /// byte arrives. If it does not fit, every other Bird's layout is tried; those must be
-    /// confirmed by a following phasing byte, else the longest matching one is taken.
+    /// The Bird expected next (group mode: cyclic order, MAN p.129) is tried first. In
+    /// sync it needs no confirmation unless another Bird's record is longer: then, when a
+    /// whole record was lost, the start of the next Bird's record can fit the expected
+    /// Bird's length and address, so the byte after it must be a phasing byte. The cycle's
+    /// last record is taken without waiting for that byte (the next cycle's first byte
+    /// comes only with the next measurement); every other record waits at most one byte
+    /// time. If the expected Bird does not fit, every other Bird's layout is tried; those
+    /// must be confirmed by a following phasing byte, else the longest matching one is
+    /// taken.
     fn frame(&mut self) -> Option<Option<Result<Record, DecodeError>>> {
         let n = self.layout.birds.len();
         let i = self.next % n;
-        let first_len = self.layout.birds[0].record_len(self.layout.group);
-        let confirm = self
-            .layout
-            .birds
-            .iter()
-            .any(|b| b.record_len(self.layout.group) != first_len);
-        // In sync, the expected Bird needs no confirmation (no added latency).
-        let expected = match self.check(i, confirm && !self.synced) {
+        let group = self.layout.group;
+        let lens = || self.layout.birds.iter().map(|b| b.record_len(group));
+        let first_len = self.layout.birds[0].record_len(group);
+        let confirm = lens().any(|len| len != first_len);
+        let own_len = self.layout.birds[i].record_len(group);
+        let a_longer_record_may_start_here = lens().any(|len| len > own_len);
+        let expected = match self.check(
+            i,
+            confirm && (!self.synced || a_longer_record_may_start_here),
+        ) {
             Check::Complete(len) => return Some(Some(Ok(self.take(i, len)))),
-            Check::Pending if !self.finished => return Some(None),
+            Check::AwaitingConfirmation(len) if self.synced && i + 1 == n => {
+                return Some(Some(Ok(self.take(i, len))));
+            }
+            Check::Pending | Check::AwaitingConfirmation(_) if !self.finished => {
+                return Some(None);
+            }
             failure => failure,
         };
         let mut pending = false;
@@ -334,7 +364,7 @@ impl Decoder {
         for k in (1..n).map(|d| (i + d) % n) {
             match self.check(k, confirm) {
                 Check::Complete(len) => return Some(Some(Ok(self.take(k, len)))),
-                Check::Pending => pending = !self.finished,
+                Check::Pending | Check::AwaitingConfirmation(_) => pending = !self.finished,
                 Check::Unconfirmed(len) => {
                     if !expected_unconfirmed && unconfirmed.is_none_or(|(_, l)| len > l) {
                         unconfirmed = Some((k, len));
@@ -401,6 +431,7 @@ impl Decoder {
             rec.address = tail.next();
         }
         self.pos += len;
+        self.record_end = self.drained + self.pos as u64;
         self.next = (index + 1) % self.layout.birds.len();
         self.synced = true;
         rec

@@ -12,6 +12,7 @@ use crate::command::{
     Scale, angle_to_word,
 };
 use crate::error::{DecodeError, Error, Result};
+use crate::receive_time::ReceiveTimes;
 use crate::record::{EulerAngles, Options, TimedRecord};
 use crate::reply::{ModelId, Reply, UnitStatus};
 use crate::transport::{Serial, Transport};
@@ -70,6 +71,7 @@ pub struct Flock<T: Transport> {
     streaming: bool,
     stop_with: StopCommand,
     decoder: Decoder,
+    times: ReceiveTimes,
     queue: VecDeque<TimedRecord>,
     reply_timeout: Duration,
     stream_timeout: Duration,
@@ -103,6 +105,7 @@ impl<T: Transport> Flock<T> {
             streaming: false,
             stop_with: StopCommand::Point,
             decoder: Decoder::new(Layout::single(bird), options),
+            times: ReceiveTimes::default(),
             queue: VecDeque::new(),
             reply_timeout: Duration::from_millis(500),
             stream_timeout: Duration::from_millis(500),
@@ -611,15 +614,7 @@ impl<T: Transport> Flock<T> {
                         got: Vec::new(),
                     });
                 }
-                Ok(n) => {
-                    let t = self.port.now();
-                    for item in self.decoder.push(&buf[..n]) {
-                        match item {
-                            Ok(record) => self.queue.push_back(TimedRecord { time: t, record }),
-                            Err(e) => errors.push(e),
-                        }
-                    }
-                }
+                Ok(n) => self.decode(Some(&buf[..n]), &mut errors),
                 Err(e) if is_timeout(&e) => {}
                 Err(e) => return Err(e.into()),
             }
@@ -701,13 +696,8 @@ impl<T: Transport> Flock<T> {
             match self.read_data(&mut buf) {
                 Ok(0) => break Ok(()),
                 Ok(n) => {
-                    let t = self.port.now();
-                    kept.extend(
-                        self.decoder
-                            .push(&buf[..n])
-                            .filter_map(|r| r.ok())
-                            .map(|record| TimedRecord { time: t, record }),
-                    );
+                    self.decode(Some(&buf[..n]), &mut Vec::new());
+                    kept.extend(self.queue.drain(..));
                 }
                 Err(e) if is_timeout(&e) => break Ok(()),
                 Err(e) => break Err(Error::from(e)),
@@ -765,6 +755,26 @@ impl<T: Transport> Flock<T> {
             }
         }
         Ok(n)
+    }
+
+    /// Decode one read's bytes (`None`: the end of input): records join the queue with
+    /// their receive times, errors go to `errors`.
+    fn decode(&mut self, bytes: Option<&[u8]>, errors: &mut impl Extend<DecodeError>) {
+        self.times
+            .read(self.decoder.stats().bytes_in, self.port.now());
+        match bytes {
+            Some(bytes) => drop(self.decoder.push(bytes)),
+            None => drop(self.decoder.finish()),
+        }
+        while let Some(item) = self.decoder.poll() {
+            match item {
+                Ok(record) => self.queue.push_back(TimedRecord {
+                    time: self.times.of(self.decoder.record_end()),
+                    record,
+                }),
+                Err(e) => errors.extend([e]),
+            }
+        }
     }
 
     /// Records decoded but not yet handed out.
@@ -842,23 +852,9 @@ impl<T: Transport> Iterator for Stream<'_, T> {
                 Ok(0) => {
                     // End of a replayed stream: decode what remains, then stop.
                     f.dead = true;
-                    let t = f.port.now();
-                    for item in f.decoder.finish() {
-                        match item {
-                            Ok(record) => f.queue.push_back(TimedRecord { time: t, record }),
-                            Err(e) => self.errors.push_back(e),
-                        }
-                    }
+                    f.decode(None, &mut self.errors);
                 }
-                Ok(n) => {
-                    let t = f.port.now();
-                    for item in f.decoder.push(&self.buf[..n]) {
-                        match item {
-                            Ok(record) => f.queue.push_back(TimedRecord { time: t, record }),
-                            Err(e) => self.errors.push_back(e),
-                        }
-                    }
-                }
+                Ok(n) => f.decode(Some(&self.buf[..n]), &mut self.errors),
                 Err(e) if is_timeout(&e) => {}
                 Err(e) => {
                     f.dead = true;

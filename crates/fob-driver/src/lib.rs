@@ -69,6 +69,7 @@ pub mod emulator;
 pub mod error;
 pub mod flock;
 mod names;
+mod receive_time;
 pub mod record;
 pub mod replay;
 pub mod reply;

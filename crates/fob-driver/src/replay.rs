@@ -11,6 +11,7 @@ use crate::capture::{CaptureHeader, Chunk, Sidecar, sidecar_path};
 use crate::codec::{Decoder, DecoderStats};
 use crate::error::{DecodeError, Error, Result};
 use crate::flock::Flock;
+use crate::receive_time::ReceiveTimes;
 use crate::record::{Options, TimedRecord};
 use crate::transport::Transport;
 
@@ -123,29 +124,37 @@ impl Replay {
     /// the sidecar).
     pub fn decode(&self, options: Options) -> ReplayOutput {
         let mut d = Decoder::new(self.header.layout.clone(), self.header.options(options));
+        let mut times = ReceiveTimes::default();
         let mut records = Vec::new();
         let mut errors = Vec::new();
-        let mut sink = |time: Duration, item: std::result::Result<_, DecodeError>| match item {
-            Ok(record) => records.push(TimedRecord { time, record }),
-            Err(e) => errors.push((records.len(), e)),
+        // Each chunk is one read; `None` is the end of input.
+        let mut read = |d: &mut Decoder, bytes: Option<&[u8]>, time: Duration| {
+            times.read(d.stats().bytes_in, time);
+            match bytes {
+                Some(bytes) => drop(d.push(bytes)),
+                None => drop(d.finish()),
+            }
+            while let Some(item) = d.poll() {
+                match item {
+                    Ok(record) => records.push(TimedRecord {
+                        time: times.of(d.record_end()),
+                        record,
+                    }),
+                    Err(e) => errors.push((records.len(), e)),
+                }
+            }
         };
         let mut time = Duration::ZERO;
         for c in &self.chunks {
             time = c.time;
             let start = c.offset as usize;
-            for item in d.push(&self.data[start..start + c.len]) {
-                sink(time, item);
-            }
+            read(&mut d, Some(&self.data[start..start + c.len]), time);
         }
         let listed = self.listed_bytes();
         let unlisted = self.data.len() - listed;
-        for item in d.push(&self.data[listed..]) {
-            sink(time, item);
-        }
+        read(&mut d, Some(&self.data[listed..]), time);
         let dropped_before = d.stats().dropped_bytes;
-        for item in d.finish() {
-            sink(time, item);
-        }
+        read(&mut d, None, time);
         // Bytes of the cut last record: dropped at the end of input, or still pending.
         let trailing_bytes =
             (d.stats().dropped_bytes - dropped_before) as usize + d.pending_bytes();

@@ -218,3 +218,54 @@ proptest! {
         }
     }
 }
+
+/// A whole group-mode record lost (MAN p.129): Birds 1 and 3 send POSITION/ANGLES
+/// (13 bytes with the address), Bird 2 POSITION (7 bytes). When Bird 2's record of the
+/// second cycle is missing, Bird 3's record begins where Bird 2's was expected, and its
+/// 7th byte is 2 (the LS byte of word 3 = 8, MAN p.41): Bird 2's length and address
+/// fit, but the byte after it has no phasing bit. No phantom Bird 2 record comes out and
+/// Bird 3's real record is kept, whichever read boundary falls inside the stream.
+#[test]
+fn a_lost_group_record_leaves_no_phantom() {
+    let birds = [
+        BirdLayout::new(1, RecordFormat::PositionAngles),
+        BirdLayout::new(2, RecordFormat::Position),
+        BirdLayout::new(3, RecordFormat::PositionAngles),
+    ];
+    let layout = Layout::group(birds.to_vec());
+    let words = |bird: usize, cycle: usize| -> Vec<i16> {
+        let n = birds[bird].format.words();
+        (0..n)
+            .map(|w| match (bird, w) {
+                (2, 3) => 8, // encodes to LS byte 0x02: Bird 2's address
+                _ => (400 * bird + 40 * cycle + 4 * w) as i16,
+            })
+            .collect()
+    };
+    let mut bytes = Vec::new();
+    let mut want = Vec::new();
+    for cycle in 0..3 {
+        for (i, b) in birds.iter().enumerate() {
+            if (cycle, i) == (1, 1) {
+                continue; // the lost record
+            }
+            let w = words(i, cycle);
+            bytes.extend(encode_for(b, true, &w, 0, 0));
+            want.push((b.address, Some(b.address), quantise(&w), None, None));
+        }
+    }
+    assert_eq!(
+        bytes[(13 + 7 + 13) + 13 + 6],
+        2,
+        "Bird 3's 7th byte is Bird 2's address"
+    );
+    for split in 1..=bytes.len() {
+        let (got, d) = decode_chunked(layout.clone(), &bytes, &[split, bytes.len()]);
+        assert_eq!(got, want, "read boundary after byte {split}");
+        assert_eq!(
+            d.stats().dropped_bytes,
+            0,
+            "read boundary after byte {split}"
+        );
+    }
+}
