@@ -307,6 +307,15 @@ pub enum Error {
     Unsupported(&'static str),
     /// A capture file or sidecar that cannot be read.
     BadCapture(String),
+    /// A line of an emulator pose table that is no pose.
+    BadPoseTable {
+        /// Line number, from 1.
+        line: usize,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// An emulator configuration no Flock has.
+    InvalidConfig(String),
     /// The byte stream ended (replay reached end of file).
     EndOfStream,
 }
@@ -328,6 +337,8 @@ impl fmt::Display for Error {
             Error::InvalidArgument(what) => write!(f, "invalid argument: {what}"),
             Error::Unsupported(what) => write!(f, "unsupported on this port: {what}"),
             Error::BadCapture(what) => write!(f, "bad capture: {what}"),
+            Error::BadPoseTable { line, what } => write!(f, "pose table line {line}: {what}"),
+            Error::InvalidConfig(what) => write!(f, "invalid emulator configuration: {what}"),
             Error::EndOfStream => write!(f, "end of byte stream"),
         }
     }

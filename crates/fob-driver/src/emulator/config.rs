@@ -1,8 +1,18 @@
 //! What to emulate: the units of the flock, addressing, baud rate, revision, noise and seed.
 
+use std::ops::RangeInclusive;
+
 use super::NoiseModel;
 use crate::command::AddressingMode;
+use crate::error::{Error, Result};
 use crate::record::Options;
+use crate::transport::BAUD_RATES;
+
+/// Measurement rates the emulator accepts, at power-up and by CHANGE VALUE (Hz).
+pub(super) const MEASUREMENT_RATES_HZ: RangeInclusive<f64> = 1.0..=200.0;
+
+/// Button bytes a Bird reports: none, left, middle, right pressed (MAN p.71).
+const BUTTON_BYTES: [u8; 4] = [0x00, 0x10, 0x30, 0x70];
 
 /// One FBB unit of the emulated flock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,6 +85,54 @@ impl EmulatorConfig {
                 .collect(),
             ..EmulatorConfig::standalone()
         }
+    }
+
+    /// Whether a Flock like this exists: at least one unit, either one standalone unit
+    /// (address 0) or units at distinct addresses the addressing mode reaches (MAN p.98),
+    /// a DIP-switch baud rate (MAN p.20), a measurement rate of 1 to 200 Hz (what the
+    /// emulator's CHANGE VALUE accepts) and a defined button byte.
+    /// [`PtyEmulator::spawn`](super::PtyEmulator::spawn) refuses any other.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |what: String| Err(Error::InvalidConfig(what));
+        let max = self.mode.max_address();
+        match self.units.as_slice() {
+            [] => return bad("no unit".into()),
+            [u] if u.address == 0 => {}
+            units => {
+                for (k, u) in units.iter().enumerate() {
+                    if u.address == 0 || u.address > max {
+                        return bad(format!(
+                            "unit address {} outside 1..={max} ({:?} addressing) in a flock",
+                            u.address, self.mode
+                        ));
+                    }
+                    if units[..k].iter().any(|v| v.address == u.address) {
+                        return bad(format!("unit address {} twice", u.address));
+                    }
+                }
+            }
+        }
+        if !BAUD_RATES.contains(&self.baud) {
+            return bad(format!(
+                "baud {} is not a DIP-switch rate {BAUD_RATES:?} (MAN p.20)",
+                self.baud
+            ));
+        }
+        let rate = self.options.measurement_rate_hz;
+        if !MEASUREMENT_RATES_HZ.contains(&rate) {
+            return bad(format!(
+                "measurement rate {rate} Hz outside {}..={} Hz",
+                MEASUREMENT_RATES_HZ.start(),
+                MEASUREMENT_RATES_HZ.end()
+            ));
+        }
+        if !BUTTON_BYTES.contains(&self.button) {
+            return bad(format!(
+                "button byte 0x{:02X} is none of {BUTTON_BYTES:02X?} (MAN p.71)",
+                self.button
+            ));
+        }
+        Ok(())
     }
 
     /// An ERC (address 1, no sensor, ERT) and `n` sensor Birds at 2..=n+1.

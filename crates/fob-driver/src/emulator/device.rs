@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use nalgebra::UnitQuaternion;
 
-use super::config::EmulatorConfig;
+use super::config::{EmulatorConfig, MEASUREMENT_RATES_HZ};
 use super::motion::MotionSource;
 use super::noise::Rng;
 use super::unit::Unit;
@@ -61,7 +61,10 @@ impl std::fmt::Debug for Emulator {
 }
 
 impl Emulator {
-    /// A powered-up emulator (FLY, RTS released) at time zero.
+    /// A powered-up emulator (FLY, RTS released) at time zero. Check a configuration
+    /// that is not one of [`EmulatorConfig`]'s constructors with
+    /// [`EmulatorConfig::validate`] first ([`PtyEmulator::spawn`](super::PtyEmulator::spawn)
+    /// does).
     pub fn new(config: EmulatorConfig, motion: Box<dyn MotionSource>) -> Emulator {
         let mut e = Emulator {
             rng: Rng::seeded(config.seed),
@@ -447,7 +450,7 @@ impl Emulator {
     }
 
     pub(super) fn set_rate(&mut self, hz: f64, now: Duration) {
-        if !(1.0..=200.0).contains(&hz) {
+        if !MEASUREMENT_RATES_HZ.contains(&hz) {
             self.set_error(None, 6);
             return;
         }

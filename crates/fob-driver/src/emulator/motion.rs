@@ -96,7 +96,10 @@ pub struct PoseTable {
 }
 
 impl PoseTable {
-    /// Parse table text.
+    /// Parse table text. A line is refused ([`Error::BadPoseTable`]) unless its time and
+    /// position are finite, its Bird address is an integer 0..=126 (the FBB's highest,
+    /// MAN p.98) and its quaternion is finite with a normal (non-zero, non-overflowing)
+    /// squared norm; the quaternion is then normalised.
     pub fn parse(text: &str) -> Result<PoseTable> {
         let mut t = PoseTable::default();
         for (i, line) in text.lines().enumerate() {
@@ -104,23 +107,9 @@ impl PoseTable {
             if line.is_empty() {
                 continue;
             }
-            let v: Vec<f64> = line
-                .split(|c: char| c == ',' || c.is_whitespace())
-                .filter(|s| !s.is_empty())
-                .map(|s| s.parse::<f64>())
-                .collect::<std::result::Result<_, _>>()
-                .map_err(|_| Error::InvalidArgument("pose table: not a number"))?;
-            if v.len() != 9 {
-                return Err(Error::BadCapture(format!(
-                    "pose table line {}: 9 numbers expected",
-                    i + 1
-                )));
-            }
-            let pose = Isometry3::from_parts(
-                Translation3::new(v[2], v[3], v[4]),
-                UnitQuaternion::from_quaternion(Quaternion::new(v[5], v[6], v[7], v[8])),
-            );
-            t.push(v[1] as u8, v[0], pose);
+            let (bird, t_s, pose) =
+                parse_row(line).map_err(|what| Error::BadPoseTable { line: i + 1, what })?;
+            t.push(bird, t_s, pose);
         }
         Ok(t)
     }
@@ -160,6 +149,42 @@ impl PoseTable {
             (None, None) => identity,
         }
     }
+}
+
+/// One table row: `t_s bird x_mm y_mm z_mm qw qx qy qz`.
+fn parse_row(line: &str) -> std::result::Result<(u8, f64, Isometry3<f64>), String> {
+    let v: Vec<f64> = line
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            s.parse::<f64>()
+                .map_err(|_| format!("{s:?} is not a number"))
+        })
+        .collect::<std::result::Result<_, _>>()?;
+    let &[t_s, bird, x, y, z, qw, qx, qy, qz] = v.as_slice() else {
+        return Err(format!("9 numbers expected, got {}", v.len()));
+    };
+    if !t_s.is_finite() {
+        return Err(format!("time {t_s} s is not finite"));
+    }
+    if !(0.0..=126.0).contains(&bird) || bird.fract() != 0.0 {
+        return Err(format!("Bird {bird} is not an FBB address 0..=126"));
+    }
+    let position = Vector3::new(x, y, z);
+    if !position.iter().all(|c| c.is_finite()) {
+        return Err(format!("position ({x}, {y}, {z}) mm is not finite"));
+    }
+    let q = Quaternion::new(qw, qx, qy, qz);
+    if !q.norm_squared().is_normal() {
+        return Err(format!(
+            "quaternion ({qw}, {qx}, {qy}, {qz}) is no rotation (zero, tiny or not finite)"
+        ));
+    }
+    let pose = Isometry3::from_parts(
+        Translation3::from(position),
+        UnitQuaternion::from_quaternion(q),
+    );
+    Ok((bird as u8, t_s, pose))
 }
 
 impl MotionSource for PoseTable {
