@@ -301,18 +301,24 @@ pub fn pose_words(
     RawWords::new(&w[..n])
 }
 
-/// Nearest rotation to a 14-bit quantised matrix (an all-zero matrix — saturated sensor,
-/// MAN p.79 — gives the identity).
+/// Most steps of Müller's iteration in [`nearest_rotation`]; words a Bird sends converge
+/// in a few, the cap bounds garbage.
+const NEAREST_ROTATION_STEPS: usize = 64;
+
+/// Nearest rotation to a 14-bit quantised matrix: the `R` maximising `tr(Rᵀ m)`, the
+/// orthogonal polar factor of `m` (an all-zero matrix — saturated sensor, MAN p.79 —
+/// gives the identity).
 fn nearest_rotation(m: &Matrix3<f64>) -> UnitQuaternion<f64> {
-    // A direct (Shepperd-style) conversion as the starting guess, then Müller's iteration.
-    // The conversion of a quantised (not exactly orthogonal) matrix is not of unit norm, and
+    // A direct (Shepperd-style) conversion as the starting guess, then Müller's iteration
+    // (Müller et al. 2016, "A robust method to extract the rotational part of
+    // deformations") until a step turns by less than one ulp of an angle of 1 rad. The
+    // conversion of a quantised (not exactly orthogonal) matrix is not of unit norm, and
     // the iteration keeps the norm of its start: normalise it.
     let start = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*m));
     let start = UnitQuaternion::try_new(start.into_inner(), 0.0)
         .filter(|q| q.coords.iter().all(|x| x.is_finite()))
         .unwrap_or_else(UnitQuaternion::identity);
-    // The start is already within the 14-bit quantisation of the answer: two steps do.
-    let q = UnitQuaternion::from_matrix_eps(m, 1e-9, 2, start);
+    let q = UnitQuaternion::from_matrix_eps(m, f64::EPSILON, NEAREST_ROTATION_STEPS, start);
     UnitQuaternion::try_new(q.into_inner(), 0.0)
         .filter(|q| q.coords.iter().all(|x| x.is_finite()))
         .unwrap_or_else(UnitQuaternion::identity)
