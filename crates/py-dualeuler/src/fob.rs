@@ -11,13 +11,14 @@ use std::time::Duration;
 
 use fob_driver::codec::{BirdLayout, Decoder, Layout};
 use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, NoiseModel, PoseTable, PtyEmulator};
+use fob_driver::transport::BAUD_RATES;
 use fob_driver::{Error, Flock, Options, RecordFormat, Replay, Scale, Serial, TimedRecord};
 use nalgebra::Vector3;
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTimeoutError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyFloat};
 
 use crate::convert::{internal, not_contiguous, output, put_rows};
 use crate::error::guarded;
@@ -34,11 +35,47 @@ pub(crate) fn driver_error(error: &Error, context: &str) -> PyErr {
     let message = format!("{context}: {error}");
     match error {
         Error::Timeout { .. } => PyTimeoutError::new_err(message),
+        // Bad arguments, not port or device problems.
+        Error::BadPoseTable { .. } | Error::InvalidConfig(_) => PyValueError::new_err(message),
         Error::Io(e) if e.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(message)
         }
         _ => FlockError::new_err(message),
     }
+}
+
+/// Birds on one port: 0 (a standalone Bird) to 14, the most normal addressing reaches
+/// (MAN p.98).
+const MAX_BIRDS: i128 = 14;
+
+/// An integer argument that `valid` accepts, as `T`; else a `ValueError` naming the
+/// argument, what it must be and the value.
+fn int_arg<T: TryFrom<i128>>(
+    value: i128,
+    name: &str,
+    must_be: &str,
+    valid: impl Fn(i128) -> bool,
+) -> PyResult<T> {
+    valid(value)
+        .then(|| T::try_from(value).ok())
+        .flatten()
+        .ok_or_else(|| PyValueError::new_err(format!("{name} must be {must_be}, got {value}")))
+}
+
+/// A `baudrate=` argument: one of the Bird's DIP-switch rates (MAN p.20).
+fn baudrate_arg(baudrate: i128) -> PyResult<u32> {
+    let rates: Vec<String> = BAUD_RATES.iter().map(u32::to_string).collect();
+    let must_be = format!("one of {} (the DIP-switch rates)", rates.join(", "));
+    int_arg(baudrate, "baudrate", &must_be, |b| {
+        u32::try_from(b).is_ok_and(|b| BAUD_RATES.contains(&b))
+    })
+}
+
+/// A `birds=` argument.
+fn birds_arg(birds: i128) -> PyResult<u8> {
+    int_arg(birds, "birds", "0 (a standalone Bird) to 14", |n| {
+        (0..=MAX_BIRDS).contains(&n)
+    })
 }
 
 /// The format named by a Python string: the driver's kebab-case names (`FromStr`).
@@ -413,16 +450,19 @@ pub(crate) fn read_capture_py(py: Python<'_>, path: std::path::PathBuf) -> PyRes
 /// port : str
 ///     The serial device, e.g. ``"/dev/ttyUSB0"`` or an ``Emulator``'s ``path``.
 /// baudrate : int, optional
-///     The DIP-switch rate (default 115200).
+///     The DIP-switch rate: 2400, 4800, 9600, 19200, 38400, 57600 or 115200 (default).
 /// birds : int, optional
-///     Birds to auto-configure on the port (default 0: a standalone Bird).
+///     Birds to auto-configure on the port, 0 to 14 (default 0: a standalone Bird).
 /// format : str, optional
 ///     The record format of every Bird (default ``"position-quaternion"``).
 /// timeout : float, optional
-///     Seconds to wait for a reply or for the next streamed record (default 0.5).
+///     Seconds to wait for a reply or for the next streamed record, positive and under
+///     2**64 (default 0.5).
 ///
 /// Raises
 /// ------
+/// ValueError
+///     If an argument is out of range (checked before the port is opened).
 /// FlockError
 ///     If the port cannot be opened or the device reports an error.
 /// TimeoutError
@@ -506,18 +546,26 @@ impl PyFlock {
     fn new(
         py: Python<'_>,
         port: String,
-        baudrate: u32,
-        birds: u8,
+        baudrate: i128,
+        birds: i128,
         format: &str,
         timeout: f64,
     ) -> PyResult<Self> {
         let format = record_format(format)?;
-        if !(timeout.is_finite() && timeout > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "timeout must be a positive number of seconds, got {timeout}"
-            )));
-        }
-        let timeout = Duration::from_secs_f64(timeout);
+        let baudrate = baudrate_arg(baudrate)?;
+        let birds = birds_arg(birds)?;
+        // Positive, and short of 2**64 s, the longest Duration.
+        let timeout = Duration::try_from_secs_f64(timeout)
+            .ok()
+            .filter(|t| !t.is_zero())
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "timeout must be a positive number of seconds under 2**64, got {}",
+                    PyFloat::new(py, timeout)
+                        .repr()
+                        .map_or_else(|_| timeout.to_string(), |r| r.to_string())
+                ))
+            })?;
         let context = format!("cannot open the Flock on {port}");
         let flock = py
             .detach(|| {
@@ -559,9 +607,13 @@ impl PyFlock {
     }
 
     /// Streams ``n`` records (over all Birds) and stops: Records, or a dict keyed by address.
-    fn stream(&self, py: Python<'_>, n: usize) -> PyResult<Py<PyAny>> {
+    fn stream(&self, py: Python<'_>, n: i128) -> PyResult<Py<PyAny>> {
+        let n: usize = int_arg(n, "n", "a number of records from 0 to 2**63 - 1", |n| {
+            (0..=i128::from(i64::MAX)).contains(&n)
+        })?;
         let records = self.with(py, "STREAM", |flock| {
-            let mut records = Vec::with_capacity(n);
+            // Grown as records arrive: `n` may be far more than will ever come.
+            let mut records = Vec::new();
             let mut stream = flock.stream()?;
             while records.len() < n {
                 match stream.next() {
@@ -624,7 +676,8 @@ impl PyFlock {
 /// Parameters
 /// ----------
 /// birds : int, optional
-///     Birds on the port, addresses 1 to ``birds`` (default 3); 0 for one standalone Bird.
+///     Birds on the port, addresses 1 to ``birds`` (default 3, at most 14); 0 for one
+///     standalone Bird.
 /// noise : {"manual", "none"}, optional
 ///     The manual's noise figures (default) or none.
 /// seed : int, optional
@@ -633,7 +686,13 @@ impl PyFlock {
 ///     ``"counter"`` (numbered poses, default) or a pose-table file (lines
 ///     ``t_s bird x_mm y_mm z_mm qw qx qy qz``).
 /// baudrate : int, optional
-///     The emulated line rate (default 115200).
+///     The emulated line rate, a DIP-switch rate (default 115200).
+///
+/// Raises
+/// ------
+/// ValueError
+///     If an argument is out of range or a pose-table line is no pose (the error names
+///     the line).
 ///
 /// Examples
 /// --------
@@ -653,12 +712,14 @@ impl PyEmulator {
     #[new]
     #[pyo3(signature = (birds = 3, *, noise = "manual", seed = 1, motion = None, baudrate = 115_200))]
     fn new(
-        birds: u8,
+        birds: i128,
         noise: &str,
         seed: u64,
         motion: Option<std::path::PathBuf>,
-        baudrate: u32,
+        baudrate: i128,
     ) -> PyResult<Self> {
+        let birds = birds_arg(birds)?;
+        let baudrate = baudrate_arg(baudrate)?;
         let mut config = if birds == 0 {
             EmulatorConfig::standalone()
         } else {

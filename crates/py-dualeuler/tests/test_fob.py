@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -194,3 +195,96 @@ def test_timeout_when_nothing_answers() -> None:
     finally:
         os.close(master)
         os.close(slave)
+
+
+def test_damaged_sidecar_names_its_line(tmp_path: Path) -> None:
+    # a chunk time of 1e20 s or inf panicked in Duration::from_secs_f64 (RuntimeError
+    # "internal error"); a chunk length near 2**64 wrapped the next offset
+    bad = tmp_path / "damaged.bin"
+    bad.write_bytes(CAPTURE.read_bytes())
+    lines = CAPTURE.with_suffix(".meta").read_text().splitlines()
+    damages = [
+        (12, "chunk 30 13 inf"),
+        (12, "chunk 30 13 1e20"),
+        (11, "chunk 7 18446744073709551615 0.1"),
+    ]
+    for line_no, damage in damages:
+        damaged = list(lines)
+        damaged[line_no - 1] = damage
+        bad.with_suffix(".meta").write_text("\n".join(damaged) + "\n")
+        with pytest.raises(fob.FlockError, match=f"cannot read capture .*sidecar line {line_no}: "):
+            fob.read_capture(bad)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"timeout": 1e300}, r"timeout must be a positive number of seconds .*, got 1e\+300"),
+        ({"timeout": float("inf")}, "timeout must be a positive number of seconds .*, got inf"),
+        ({"timeout": float("nan")}, "timeout must be a positive number of seconds .*, got nan"),
+        ({"timeout": 0.0}, "timeout must be a positive number of seconds .*, got 0.0"),
+        ({"timeout": -1.0}, r"timeout must be a positive number of seconds .*, got -1.0"),
+        ({"baudrate": 0}, r"baudrate must be one of 2400, .*, 115200 \(the DIP-switch rates\), got 0"),
+        ({"baudrate": -9600}, "baudrate must be one of .*, got -9600"),
+        ({"baudrate": 10**30}, f"baudrate must be one of .*, got {10**30}"),
+        ({"birds": -1}, r"birds must be 0 \(a standalone Bird\) to 14, got -1"),
+        ({"birds": 300}, r"birds must be 0 \(a standalone Bird\) to 14, got 300"),
+    ],
+)
+def test_flock_arguments_are_value_errors(kwargs: dict[str, Any], message: str) -> None:
+    # checked before the port is opened: no FlockError for the missing device
+    with pytest.raises(ValueError, match=message):
+        fob.Flock("/nonexistent/tty", **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"baudrate": 0}, r"baudrate must be one of 2400, .*, 115200 \(the DIP-switch rates\), got 0"),
+        ({"baudrate": 115201}, "baudrate must be one of .*, got 115201"),
+        ({"baudrate": -1}, "baudrate must be one of .*, got -1"),
+        ({"birds": 300}, r"birds must be 0 \(a standalone Bird\) to 14, got 300"),
+        ({"birds": 15}, r"birds must be 0 \(a standalone Bird\) to 14, got 15"),
+        ({"birds": -2}, r"birds must be 0 \(a standalone Bird\) to 14, got -2"),
+    ],
+)
+def test_emulator_arguments_are_value_errors(kwargs: dict[str, Any], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        fob.Emulator(**kwargs)
+
+
+def test_emulator_pose_table_without_a_rotation(tmp_path: Path) -> None:
+    table = tmp_path / "poses.txt"
+    table.write_text("0 1 10 20 30 1 0 0 0\n1 1 10 20 30 0 0 0 0\n")
+    message = r"pose table line 2: quaternion \(0, 0, 0, 0\) is no rotation"
+    with pytest.raises(ValueError, match=message):
+        fob.Emulator(motion=table)
+
+
+def test_stream_count() -> None:
+    with fob.Emulator(birds=0, noise="none") as emulator:
+        with fob.Flock(emulator.path, format="position") as flock:
+            message = r"n must be a number of records from 0 to 2\*\*63 - 1, got -1"
+            with pytest.raises(ValueError, match=message):
+                flock.stream(-1)
+            empty = flock.stream(0)
+            assert isinstance(empty, fob.Records) and len(empty) == 0
+
+
+def test_stream_of_a_huge_count_grows_as_records_arrive() -> None:
+    # stream(10**8) reserved 10**8 records up front (28 GB) and aborted the interpreter;
+    # now it collects what arrives until the emulator, closed after 0.5 s, goes away
+    import contextlib
+    import threading
+
+    emulator = fob.Emulator(birds=0, noise="none")
+    flock = fob.Flock(emulator.path, format="position", timeout=0.2)
+    closer = threading.Timer(0.5, emulator.close)
+    closer.start()
+    try:
+        with pytest.raises((fob.FlockError, TimeoutError)):
+            flock.stream(10**8)
+    finally:
+        closer.join()
+        with contextlib.suppress(fob.FlockError):
+            flock.close()
