@@ -3,15 +3,15 @@
 //! [`DeviceError`] naming the Bird's own error codes
 //! (`fob-protocol.md` §11, MAN p.135–140).
 
-use std::fmt;
 use std::time::Duration;
 
 /// A framing or content problem found by the decoder. Decoding continues after every one
 /// of these; the bytes involved are counted in [`crate::codec::DecoderStats`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum DecodeError {
     /// Bytes without the phasing bit were discarded before the next phasing byte
     /// (MAN p.101: the host resynchronises on bit 7).
+    #[error("lost sync: skipped {skipped} bytes before a phasing byte")]
     LostSync {
         /// Number of bytes discarded.
         skipped: usize,
@@ -19,6 +19,7 @@ pub enum DecodeError {
     /// A record was cut short: the byte at offset `at` (0 = the phasing byte) carried the
     /// phasing bit although the record needs `expected` bytes. The `at` bytes before it
     /// are dropped and decoding restarts at that byte.
+    #[error("phasing bit at offset {at} inside a {expected}-byte record; record dropped")]
     BadPhasing {
         /// Offset of the unexpected phasing byte inside the record.
         at: usize,
@@ -26,6 +27,7 @@ pub enum DecodeError {
         expected: usize,
     },
     /// A group-mode sub-record ended with the wrong address byte (MAN p.129).
+    #[error("group address byte {got} where address {expected} was expected")]
     BadAddress {
         /// Address the layout expected at this position.
         expected: u8,
@@ -33,6 +35,7 @@ pub enum DecodeError {
         got: u8,
     },
     /// A reply had the wrong number of bytes.
+    #[error("reply of {got} bytes where {expected} were expected")]
     UnexpectedLength {
         /// Bytes the reply should have.
         expected: usize,
@@ -40,6 +43,7 @@ pub enum DecodeError {
         got: usize,
     },
     /// A reply byte held a value the manual does not define.
+    #[error("undefined value 0x{got:02X} in reply to 0x{what:02X}")]
     BadValue {
         /// Parameter number (EXAMINE) or command byte the reply belongs to.
         what: u8,
@@ -48,38 +52,10 @@ pub enum DecodeError {
     },
 }
 
-impl fmt::Display for DecodeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            DecodeError::LostSync { skipped } => {
-                write!(
-                    f,
-                    "lost sync: skipped {skipped} bytes before a phasing byte"
-                )
-            }
-            DecodeError::BadPhasing { at, expected } => write!(
-                f,
-                "phasing bit at offset {at} inside a {expected}-byte record; record dropped"
-            ),
-            DecodeError::BadAddress { expected, got } => write!(
-                f,
-                "group address byte {got} where address {expected} was expected"
-            ),
-            DecodeError::UnexpectedLength { expected, got } => {
-                write!(f, "reply of {got} bytes where {expected} were expected")
-            }
-            DecodeError::BadValue { what, got } => {
-                write!(f, "undefined value 0x{got:02X} in reply to 0x{what:02X}")
-            }
-        }
-    }
-}
-
-impl std::error::Error for DecodeError {}
-
 /// Bytes that are no valid host command (the device posts error 6, MAN p.137). `len` is
 /// how many bytes the invalid command spans, so a decoder can drop them and go on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("{kind} ({len} bytes)")]
 pub struct CommandError {
     /// What is wrong.
     pub kind: CommandErrorKind,
@@ -89,14 +65,16 @@ pub struct CommandError {
 }
 
 /// What is wrong with a host command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum CommandErrorKind {
     /// A byte that no command starts with (MAN p.63–109).
+    #[error("unknown command byte 0x{byte:02X}")]
     UnknownCommand {
         /// The byte.
         byte: u8,
     },
     /// EXAMINE or CHANGE VALUE of a parameter number the manual does not define.
+    #[error("command 0x{command:02X} with undefined parameter {number}")]
     UnknownParameter {
         /// `O` or `P`.
         command: u8,
@@ -104,11 +82,13 @@ pub enum CommandErrorKind {
         number: u8,
     },
     /// CHANGE VALUE of a parameter that can only be examined (MAN p.110–111).
+    #[error("CHANGE VALUE of read-only parameter {}", .parameter.number())]
     ReadOnlyParameter {
         /// The parameter.
         parameter: crate::command::Parameter,
     },
     /// Data outside what the manual allows for the command.
+    #[error("command 0x{command:02X}: {what}")]
     InvalidValue {
         /// The command byte.
         command: u8,
@@ -116,49 +96,16 @@ pub enum CommandErrorKind {
         what: &'static str,
     },
     /// A super-expanded prefix `A0` with an address outside 1..=126 (MAN p.98).
+    #[error("super-expanded prefix with address {byte} outside 1..=126")]
     InvalidAddress {
         /// The address byte.
         byte: u8,
     },
 }
 
-impl fmt::Display for CommandError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.kind {
-            CommandErrorKind::UnknownCommand { byte } => {
-                write!(f, "unknown command byte 0x{byte:02X}")
-            }
-            CommandErrorKind::UnknownParameter { command, number } => {
-                write!(
-                    f,
-                    "command 0x{command:02X} with undefined parameter {number}"
-                )
-            }
-            CommandErrorKind::ReadOnlyParameter { parameter } => {
-                write!(
-                    f,
-                    "CHANGE VALUE of read-only parameter {}",
-                    parameter.number()
-                )
-            }
-            CommandErrorKind::InvalidValue { command, what } => {
-                write!(f, "command 0x{command:02X}: {what}")
-            }
-            CommandErrorKind::InvalidAddress { byte } => {
-                write!(
-                    f,
-                    "super-expanded prefix with address {byte} outside 1..=126"
-                )
-            }
-        }?;
-        write!(f, " ({} bytes)", self.len)
-    }
-}
-
-impl std::error::Error for CommandError {}
-
 /// A name that is none of an option's names (see `RecordFormat::NAMES` and the like).
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} {got:?}: valid names are {}", .valid.join(", "))]
 pub struct UnknownName {
     /// What was being named ("record format", "hemisphere", …).
     pub what: &'static str,
@@ -167,20 +114,6 @@ pub struct UnknownName {
     /// Every valid name.
     pub valid: Vec<&'static str>,
 }
-
-impl fmt::Display for UnknownName {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "unknown {} {:?}: valid names are {}",
-            self.what,
-            self.got,
-            self.valid.join(", ")
-        )
-    }
-}
-
-impl std::error::Error for UnknownName {}
 
 /// How the Bird treats an error code (MAN p.136).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -194,7 +127,8 @@ pub enum Severity {
 }
 
 /// A Bird error code as read with EXAMINE 10 or 16 (MAN p.119, p.122, p.135–140).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("Bird error {code}: {}{}", self.meaning(), ExtraCode(*.extra))]
 pub struct DeviceError {
     /// The code, 1..=35 for documented errors.
     pub code: u8,
@@ -264,28 +198,35 @@ impl DeviceError {
     }
 }
 
-impl fmt::Display for DeviceError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "Bird error {}: {}", self.code, self.meaning())?;
-        if let Some(extra) = self.extra {
-            write!(f, " (extra 0x{extra:02X})")?;
+/// The second byte of an expanded error code, as ` (extra 0xNN)` when it was read.
+struct ExtraCode(Option<u8>);
+
+impl std::fmt::Display for ExtraCode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            Some(extra) => write!(f, " (extra 0x{extra:02X})"),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
 /// Everything that can go wrong while talking to a Flock.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The serial port could not be opened or configured.
-    Serial(serialport::Error),
+    #[error("serial port: {0}")]
+    Serial(#[from] serialport::Error),
     /// An I/O error on the port or a capture file.
-    Io(std::io::Error),
+    #[error("I/O: {0}")]
+    Io(#[source] std::io::Error),
     /// The port went away (hang-up, broken pipe, unplugged adapter).
-    Disconnected(std::io::Error),
+    #[error("port disconnected: {0}")]
+    Disconnected(#[source] std::io::Error),
     /// A framing or reply-content error.
-    Decode(DecodeError),
+    #[error("decode: {0}")]
+    Decode(#[from] DecodeError),
     /// No complete reply arrived within the deadline.
+    #[error("timed out after {waited:?} with {got} reply bytes")]
     Timeout {
         /// How long the driver waited.
         waited: Duration,
@@ -293,6 +234,7 @@ pub enum Error {
         got: usize,
     },
     /// A reply that does not fit the command that was sent.
+    #[error("unexpected response to 0x{command:02X}: {got:02X?}")]
     UnexpectedResponse {
         /// The command byte that was sent.
         command: u8,
@@ -300,14 +242,19 @@ pub enum Error {
         got: Vec<u8>,
     },
     /// The Bird reported an error code (MAN p.135).
-    Device(DeviceError),
+    #[error(transparent)]
+    Device(#[from] DeviceError),
     /// A command argument the manual does not allow (address out of range, …).
+    #[error("invalid argument: {0}")]
     InvalidArgument(&'static str),
     /// The operation needs modem lines (RTS reset) that this port cannot drive.
+    #[error("unsupported on this port: {0}")]
     Unsupported(&'static str),
     /// A capture file or sidecar that cannot be read.
+    #[error("bad capture: {0}")]
     BadCapture(String),
     /// A line of an emulator pose table that is no pose.
+    #[error("pose table line {line}: {what}")]
     BadPoseTable {
         /// Line number, from 1.
         line: usize,
@@ -315,50 +262,11 @@ pub enum Error {
         what: String,
     },
     /// An emulator configuration no Flock has.
+    #[error("invalid emulator configuration: {0}")]
     InvalidConfig(String),
     /// The byte stream ended (replay reached end of file).
+    #[error("end of byte stream")]
     EndOfStream,
-}
-
-impl fmt::Display for Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Error::Serial(e) => write!(f, "serial port: {e}"),
-            Error::Io(e) => write!(f, "I/O: {e}"),
-            Error::Disconnected(e) => write!(f, "port disconnected: {e}"),
-            Error::Decode(e) => write!(f, "decode: {e}"),
-            Error::Timeout { waited, got } => {
-                write!(f, "timed out after {waited:?} with {got} reply bytes")
-            }
-            Error::UnexpectedResponse { command, got } => {
-                write!(f, "unexpected response to 0x{command:02X}: {got:02X?}")
-            }
-            Error::Device(e) => e.fmt(f),
-            Error::InvalidArgument(what) => write!(f, "invalid argument: {what}"),
-            Error::Unsupported(what) => write!(f, "unsupported on this port: {what}"),
-            Error::BadCapture(what) => write!(f, "bad capture: {what}"),
-            Error::BadPoseTable { line, what } => write!(f, "pose table line {line}: {what}"),
-            Error::InvalidConfig(what) => write!(f, "invalid emulator configuration: {what}"),
-            Error::EndOfStream => write!(f, "end of byte stream"),
-        }
-    }
-}
-
-impl std::error::Error for Error {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Error::Serial(e) => Some(e),
-            Error::Io(e) | Error::Disconnected(e) => Some(e),
-            Error::Decode(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<serialport::Error> for Error {
-    fn from(e: serialport::Error) -> Self {
-        Error::Serial(e)
-    }
 }
 
 impl From<std::io::Error> for Error {
@@ -373,18 +281,6 @@ impl From<std::io::Error> for Error {
             _ if e.raw_os_error() == Some(5) => Error::Disconnected(e), // EIO: pty/USB gone
             _ => Error::Io(e),
         }
-    }
-}
-
-impl From<DecodeError> for Error {
-    fn from(e: DecodeError) -> Self {
-        Error::Decode(e)
-    }
-}
-
-impl From<DeviceError> for Error {
-    fn from(e: DeviceError) -> Self {
-        Error::Device(e)
     }
 }
 
