@@ -25,24 +25,8 @@ struct Frames {
 
 fn frames(seq: Sequence) -> Frames {
     let mut rng = Rng::new(1647);
-    let angles: Vec<[f64; 3]> = (0..FRAMES)
-        .map(|_| {
-            [
-                rng.uniform(-3.1, 3.1),
-                rng.uniform(-1.5, 1.5),
-                rng.uniform(-3.1, 3.1),
-            ]
-        })
-        .collect();
-    let displacements: Vec<[f64; 3]> = (0..FRAMES)
-        .map(|_| {
-            [
-                rng.uniform(-20.0, 20.0),
-                rng.uniform(-20.0, 20.0),
-                rng.uniform(-20.0, 20.0),
-            ]
-        })
-        .collect();
+    let angles: Vec<[f64; 3]> = (0..FRAMES).map(|_| rng.triple([3.1, 1.5, 3.1])).collect();
+    let displacements: Vec<[f64; 3]> = (0..FRAMES).map(|_| rng.triple([20.0; 3])).collect();
     let motions: Vec<DualMatrix3<f64>> = angles
         .iter()
         .zip(&displacements)
@@ -65,19 +49,28 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
 
     let mut out = vec![extract(seq, &DualMatrix3::identity(), &options); FRAMES];
-    group.bench_function("extract_dual_batch", |b| {
-        b.iter(|| {
-            extract_batch(
-                seq,
-                black_box(&f.rotations),
-                black_box(&f.translations),
-                &options,
-                &mut out,
-            )
-            .unwrap();
-            black_box(&out);
+    let continuous = ExtractOptions {
+        continuous: true,
+        ..options
+    };
+    for (name, options) in [
+        ("extract_dual_batch", options),
+        ("extract_dual_batch_continuous", continuous),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                extract_batch(
+                    seq,
+                    black_box(&f.rotations),
+                    black_box(&f.translations),
+                    &options,
+                    &mut out,
+                )
+                .unwrap();
+                black_box(&out);
+            });
         });
-    });
+    }
     // the layout of numpy and C3D outputs: one array per quantity (`extract_each`'s sink)
     let mut angles = vec![[0.0; 3]; FRAMES];
     let mut displacements = vec![[0.0; 3]; FRAMES];
@@ -99,22 +92,6 @@ fn bench(c: &mut Criterion) {
             )
             .unwrap();
             black_box((&angles, &displacements, &conditioning, &locked));
-        });
-    });
-    group.bench_function("extract_dual_batch_continuous", |b| {
-        b.iter(|| {
-            extract_batch(
-                seq,
-                &f.rotations,
-                &f.translations,
-                &ExtractOptions {
-                    continuous: true,
-                    ..options
-                },
-                &mut out,
-            )
-            .unwrap();
-            black_box(&out);
         });
     });
     let mut real = vec![[0.0; 3]; FRAMES];

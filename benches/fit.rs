@@ -21,45 +21,60 @@ use dualeuler_core::{
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use support::Rng;
+use support::cluster::marker_cluster;
 
 const FRAMES: usize = 1_000_000;
 const MARKERS: usize = 4;
 
-fn reference() -> Vec<Vector3<f64>> {
-    vec![
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(30.0, 0.0, 0.0),
-        Vector3::new(0.0, 30.0, 0.0),
-        Vector3::new(10.0, 10.0, 25.0),
-    ]
-}
-
 /// `frames` frames of the reference moved by random motions, with `noise` mm uniform noise.
 fn markers(frames: usize, noise: f64) -> Vec<Vector3<f64>> {
     let mut rng = Rng::new(1647);
-    let reference = reference();
+    let reference = marker_cluster();
     let mut out = Vec::with_capacity(frames * MARKERS);
     for _ in 0..frames {
-        let r = Rotation3::from_euler_angles(
-            rng.uniform(-3.1, 3.1),
-            rng.uniform(-1.5, 1.5),
-            rng.uniform(-3.1, 3.1),
-        );
+        let [roll, pitch, yaw] = rng.triple([3.1, 1.5, 3.1]);
+        let r = Rotation3::from_euler_angles(roll, pitch, yaw);
         let t = rng.vector(200.0);
         out.extend(reference.iter().map(|p| r * p + t + rng.vector(noise)));
     }
     out
 }
 
+/// The batch fit's output buffers, allocated once for every timed call.
+struct Fits {
+    rotations: Vec<Matrix3<f64>>,
+    translations: Vec<Vector3<f64>>,
+    rms: Vec<f64>,
+    status: Vec<FrameStatus>,
+}
+
+impl Fits {
+    fn new(frames: usize) -> Self {
+        Self {
+            rotations: vec![Matrix3::zeros(); frames],
+            translations: vec![Vector3::zeros(); frames],
+            rms: vec![0.0; frames],
+            status: vec![FrameStatus::Valid; frames],
+        }
+    }
+
+    fn output(&mut self) -> BatchOutput<'_, f64> {
+        BatchOutput {
+            rotations: &mut self.rotations,
+            translations: &mut self.translations,
+            rms: &mut self.rms,
+            status: &mut self.status,
+            residuals: None,
+        }
+    }
+}
+
 fn closed_form(c: &mut Criterion) {
-    let reference = reference();
+    let reference = marker_cluster();
     let current = markers(FRAMES, 0.5);
     let fitter = FitReference::new(&reference, None, &FitOptions::default()).unwrap();
     let seq: Sequence = "ZYX".parse().unwrap();
-    let mut rotations = vec![Matrix3::zeros(); FRAMES];
-    let mut translations = vec![Vector3::zeros(); FRAMES];
-    let mut rms = vec![0.0; FRAMES];
-    let mut status = vec![FrameStatus::Valid; FRAMES];
+    let mut fits = Fits::new(FRAMES);
     let mut group = c.benchmark_group("closed_form");
     group
         .throughput(Throughput::Elements(FRAMES as u64))
@@ -68,16 +83,7 @@ fn closed_form(c: &mut Criterion) {
     group.bench_function("batch", |b| {
         b.iter(|| {
             fitter
-                .fit_batch(
-                    black_box(&current),
-                    BatchOutput {
-                        rotations: &mut rotations,
-                        translations: &mut translations,
-                        rms: &mut rms,
-                        status: &mut status,
-                        residuals: None,
-                    },
-                )
+                .fit_batch(black_box(&current), fits.output())
                 .unwrap()
         });
     });
@@ -85,22 +91,13 @@ fn closed_form(c: &mut Criterion) {
         let options = ExtractOptions::default();
         b.iter(|| {
             fitter
-                .fit_batch(
-                    black_box(&current),
-                    BatchOutput {
-                        rotations: &mut rotations,
-                        translations: &mut translations,
-                        rms: &mut rms,
-                        status: &mut status,
-                        residuals: None,
-                    },
-                )
+                .fit_batch(black_box(&current), fits.output())
                 .unwrap();
             let mut sum = 0.0;
             extract_each(
                 seq,
-                &rotations,
-                &translations,
+                &fits.rotations,
+                &fits.translations,
                 &ExtractOptions {
                     tolerance: 1e-6,
                     ..options
@@ -130,7 +127,7 @@ fn closed_form(c: &mut Criterion) {
 
 fn sqp(c: &mut Criterion) {
     const N: usize = 64;
-    let reference = reference();
+    let reference = marker_cluster();
     let current = markers(N, 0.5);
     let mut group = c.benchmark_group("sqp");
     group

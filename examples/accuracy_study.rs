@@ -23,6 +23,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 #[path = "../tests/support/mod.rs"]
 mod support;
 use support::Rng;
+use support::cluster::marker_cluster;
 
 /// One trial in millimetres, near the origin: reference, motion, unit-noise draws.
 struct Trial {
@@ -34,12 +35,7 @@ struct Trial {
 
 fn trials(n: usize) -> Vec<Trial> {
     let mut rng = Rng::new(20021647);
-    let base = [
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(30.0, 0.0, 0.0),
-        Vector3::new(0.0, 30.0, 0.0),
-        Vector3::new(10.0, 10.0, 25.0),
-    ];
+    let base = marker_cluster();
     (0..n)
         .map(|_| Trial {
             reference: base

@@ -49,13 +49,18 @@ fn right_realistic() -> ShankLandmarks {
     }
 }
 
-fn mirrored(l: &ShankLandmarks) -> ShankLandmarks {
+/// Every landmark of `l` mapped by `f` (a mirror, a rigid motion).
+fn mapped(l: &ShankLandmarks, f: impl Fn(Point3<f64>) -> Point3<f64>) -> ShankLandmarks {
     ShankLandmarks {
-        mm: mirror(l.mm),
-        lm: mirror(l.lm),
-        hf: mirror(l.hf),
-        tt: mirror(l.tt),
+        mm: f(l.mm),
+        lm: f(l.lm),
+        hf: f(l.hf),
+        tt: f(l.tt),
     }
+}
+
+fn mirrored(l: &ShankLandmarks) -> ShankLandmarks {
+    mapped(l, mirror)
 }
 
 fn axes(frame: &Isometry3<f64>) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
@@ -117,12 +122,7 @@ fn frame_moves_with_the_landmarks() {
         UnitQuaternion::from_euler_angles(0.4, -1.2, 2.5),
     );
     let l = right_realistic();
-    let moved = ShankLandmarks {
-        mm: g * l.mm,
-        lm: g * l.lm,
-        hf: g * l.hf,
-        tt: g * l.tt,
-    };
+    let moved = mapped(&l, |p| g * p);
     let f0 = shank_frame(&l, Side::Right).unwrap();
     let f1 = shank_frame(&moved, Side::Right).unwrap();
     let expected = g * f0;
@@ -232,46 +232,47 @@ fn translations_are_mirrored_between_legs() {
 #[test]
 fn degenerate_landmarks_are_errors() {
     let good = right_realistic();
-    let mut l = good;
-    l.lm = l.mm;
-    assert_eq!(
-        shank_frame(&l, Side::Right),
-        Err(AnatomyError::Coincident {
-            first: Landmark::MedialMalleolus,
-            second: Landmark::LateralMalleolus
-        })
-    );
-    let mut l = good;
-    l.tt = l.hf;
-    assert_eq!(
-        shank_frame(&l, Side::Right),
-        Err(AnatomyError::Coincident {
-            first: Landmark::HeadOfFibula,
-            second: Landmark::TibialTuberosity
-        })
-    );
-    let mut l = good;
-    l.hf = l.mm + 3.0 * (l.lm - l.mm); // on the malleolar line
-    assert_eq!(
-        shank_frame(&l, Side::Right),
-        Err(AnatomyError::MalleoliAndFibulaCollinear)
-    );
     let f = shank_frame(&good, Side::Right).unwrap();
     let (_, y, _) = axes(&f);
-    let mut l = good;
-    l.tt = Point3::from(f.translation.vector + 40.0 * y); // on the Y axis
-    assert_eq!(
-        shank_frame(&l, Side::Right),
-        Err(AnatomyError::TuberosityOnFrontalNormal)
-    );
-    let mut l = good;
-    l.hf.y = f64::NAN;
-    assert_eq!(
-        shank_frame(&l, Side::Right),
-        Err(AnatomyError::NonFiniteLandmark {
-            landmark: Landmark::HeadOfFibula
-        })
-    );
+    let on_frontal_normal = Point3::from(f.translation.vector + 40.0 * y); // on the Y axis
+    // each case spoils one landmark of the good set (the point on the Y axis for the one
+    // that needs it)
+    type Spoil = fn(&mut ShankLandmarks, Point3<f64>);
+    let cases: [(Spoil, AnatomyError); 5] = [
+        (
+            |l, _| l.lm = l.mm,
+            AnatomyError::Coincident {
+                first: Landmark::MedialMalleolus,
+                second: Landmark::LateralMalleolus,
+            },
+        ),
+        (
+            |l, _| l.tt = l.hf,
+            AnatomyError::Coincident {
+                first: Landmark::HeadOfFibula,
+                second: Landmark::TibialTuberosity,
+            },
+        ),
+        (
+            |l, _| l.hf = l.mm + 3.0 * (l.lm - l.mm), // on the malleolar line
+            AnatomyError::MalleoliAndFibulaCollinear,
+        ),
+        (
+            |l, on_frontal_normal| l.tt = on_frontal_normal,
+            AnatomyError::TuberosityOnFrontalNormal,
+        ),
+        (
+            |l, _| l.hf.y = f64::NAN,
+            AnatomyError::NonFiniteLandmark {
+                landmark: Landmark::HeadOfFibula,
+            },
+        ),
+    ];
+    for (spoil, error) in cases {
+        let mut l = good;
+        spoil(&mut l, on_frontal_normal);
+        assert_eq!(shank_frame(&l, Side::Right), Err(error));
+    }
 }
 
 #[test]
@@ -309,12 +310,7 @@ fn markers_in_shank_match_a_direct_rigid_body_simulation() {
     // neutral: landmarks and foot markers digitised in transmitter coordinates
     let t_lab = pose([280.0, -60.0, 40.0], [0.1, -0.3, 0.7]); // lab → transmitter
     let l = right_realistic();
-    let landmarks = ShankLandmarks {
-        mm: t_lab * l.mm,
-        lm: t_lab * l.lm,
-        hf: t_lab * l.hf,
-        tt: t_lab * l.tt,
-    };
+    let landmarks = mapped(&l, |p| t_lab * p);
     let n = shank_frame(&landmarks, Side::Right).unwrap();
     let markers_lab = [
         Point3::new(120.0, -50.0, 10.0),
@@ -422,7 +418,7 @@ mod properties {
         fn frame_laws(g in rigid_motion(), dx in -15.0..15.0, dy in -15.0..15.0) {
             let base = right_realistic();
             let l = ShankLandmarks { tt: base.tt + Vector3::new(dx, dy, 0.0), ..base };
-            let moved = ShankLandmarks { mm: g * l.mm, lm: g * l.lm, hf: g * l.hf, tt: g * l.tt };
+            let moved = mapped(&l, |p| g * p);
             let f = shank_frame(&moved, Side::Right).unwrap();
             let r = f.rotation.to_rotation_matrix().into_inner();
             prop_assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-12);

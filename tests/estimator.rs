@@ -8,15 +8,7 @@ use nalgebra::{Matrix3, Vector3};
 
 mod support;
 use support::Rng;
-
-fn reference() -> Vec<Vector3<f64>> {
-    vec![
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(30.0, 0.0, 0.0),
-        Vector3::new(0.0, 30.0, 0.0),
-        Vector3::new(10.0, 10.0, 25.0),
-    ]
-}
+use support::cluster::marker_cluster;
 
 /// `frames` noisy frames of the reference; frame 3 misses two markers, frame 5 one (when there
 /// are that many).
@@ -25,7 +17,7 @@ fn markers(frames: usize) -> Vec<Vector3<f64>> {
     let mut out = Vec::new();
     for _ in 0..frames {
         let (r, t) = (rng.rotation(), rng.vector(100.0));
-        out.extend(reference().iter().map(|p| r * p + t + rng.vector(0.5)));
+        out.extend(marker_cluster().iter().map(|p| r * p + t + rng.vector(0.5)));
     }
     let len = out.len();
     for i in [12, 13, 21].into_iter().filter(|&i| i < len) {
@@ -37,7 +29,7 @@ fn markers(frames: usize) -> Vec<Vector3<f64>> {
 fn fits(estimator: &Estimator, markers: &[Vector3<f64>]) -> Vec<FrameFit> {
     let mut out = Vec::new();
     estimator
-        .fit_frames(&reference(), markers, |n, fit| {
+        .fit_frames(&marker_cluster(), markers, |n, fit| {
             assert_eq!(n, out.len());
             out.push(fit);
         })
@@ -80,7 +72,7 @@ fn closed_form_is_the_cores_batch_fit() {
         vec![Vector3::zeros(); frames],
     );
     let (mut rms, mut status) = (vec![0.0; frames], vec![FrameStatus::Valid; frames]);
-    FitReference::new(&reference(), None, &FitOptions::default())
+    FitReference::new(&marker_cluster(), None, &FitOptions::default())
         .unwrap()
         .fit_batch(
             &markers,
@@ -118,7 +110,7 @@ fn paper_is_the_solver_frame_by_frame() {
     let mut solver = SqpSolver::new(SqpOptions::default());
     for (n, fit) in got.iter().enumerate() {
         let frame = &markers[4 * n..4 * n + 4];
-        match solver.fit(&reference(), frame) {
+        match solver.fit(&marker_cluster(), frame) {
             Ok(report) => {
                 assert_eq!(fit.status, FitStatus::Valid, "frame {n}");
                 assert_eq!(fit.rotation, report.rotation());
@@ -126,7 +118,9 @@ fn paper_is_the_solver_frame_by_frame() {
                 assert_eq!(fit.constraint_violation, report.constraint_violation);
                 // the RMS from its definition: present markers only
                 let present: Vec<f64> = (0..4)
-                    .map(|i| frame[i] - (report.rotation() * reference()[i] + report.translation()))
+                    .map(|i| {
+                        frame[i] - (report.rotation() * marker_cluster()[i] + report.translation())
+                    })
                     .filter(|e| e.x.is_finite())
                     .map(|e| e.norm_squared())
                     .collect();
@@ -142,7 +136,7 @@ fn paper_is_the_solver_frame_by_frame() {
 #[test]
 fn errors_of_the_whole_call() {
     let e = Estimator::default();
-    let two = &reference()[..2];
+    let two = &marker_cluster()[..2];
     assert!(matches!(
         e.fit_frames(two, &markers(1)[..2], |_, _| ()),
         Err(FitError::TooFewMarkers { .. })
@@ -150,7 +144,7 @@ fn errors_of_the_whole_call() {
     // not whole frames
     assert!(matches!(
         Estimator::Paper(SqpOptions::default()).fit_frames(
-            &reference(),
+            &marker_cluster(),
             &markers(2)[..6],
             |_, _| ()
         ),
@@ -163,7 +157,7 @@ fn errors_of_the_whole_call() {
         Estimator::Paper(SqpOptions::default()),
     ] {
         assert!(matches!(
-            e.fit_frames(&reference(), &infinite, |_, _| ()),
+            e.fit_frames(&marker_cluster(), &infinite, |_, _| ()),
             Err(FitError::NotFinite { .. })
         ));
     }
@@ -171,7 +165,7 @@ fn errors_of_the_whole_call() {
 
 #[test]
 fn rms_residual_writes_the_distances() {
-    let reference = reference();
+    let reference = marker_cluster();
     let t = Vector3::new(1.0, 2.0, 2.0); // |t| = 3
     let mut frame: Vec<_> = reference.iter().map(|p| p + t).collect();
     frame[2] = Vector3::repeat(f64::NAN);

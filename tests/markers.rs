@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use dualeuler::anatomy::Side;
 use dualeuler::estimator::Estimator;
 use dualeuler::markers::{
-    MarkerError, MarkerTrial, RelativeMotion, RelativeOptions, SegmentFrame,
+    MarkerError, MarkerTrial, RelativeMotion, RelativeOptions, RelativeRow, SegmentFrame,
     foot_relative_to_shank, read_c3d, read_csv, read_trc,
 };
 
@@ -256,6 +256,17 @@ fn check_golden(golden: &str, trial: &MarkerTrial) -> usize {
     n
 }
 
+/// max − min of the first angle (°) over `rows`; NaN angles are passed over, as by `f64::max`.
+fn first_angle_range_deg<'a>(rows: impl IntoIterator<Item = &'a RelativeRow>) -> f64 {
+    let (min, max) = rows
+        .into_iter()
+        .map(|r| r.angles_deg[0])
+        .fold((f64::MAX, f64::MIN), |(min, max), z| {
+            (min.min(z), max.max(z))
+        });
+    max - min
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.retain(|x| x.is_finite());
     v.sort_by(f64::total_cmp);
@@ -338,9 +349,7 @@ fn eb015pr_shank_and_foot_triads() {
     let valid: Vec<_> = m.rows.iter().filter(|r| r.valid).collect();
     let shank_rms = median(valid.iter().map(|r| r.shank_rms_mm).collect());
     let foot_rms = median(valid.iter().map(|r| r.foot_rms_mm).collect());
-    let z: Vec<f64> = valid.iter().map(|r| r.angles_deg[0]).collect();
-    let range =
-        z.iter().cloned().fold(f64::MIN, f64::max) - z.iter().cloned().fold(f64::MAX, f64::min);
+    let range = first_angle_range_deg(valid.iter().copied());
     eprintln!(
         "Eb015pr: {} of {} frames valid, median rms RSK {shank_rms:.2} mm, RFT {foot_rms:.2} mm, θz range {range:.1}°",
         valid.len(),
@@ -387,9 +396,7 @@ fn qualisys_isb_landmarks_give_a_right_shank_frame() {
         Err(MarkerError::Anatomy(_))
     ));
     let valid: Vec<_> = m.rows.iter().filter(|r| r.valid).collect();
-    let z: Vec<f64> = valid.iter().map(|r| r.angles_deg[0]).collect();
-    let range =
-        z.iter().cloned().fold(f64::MIN, f64::max) - z.iter().cloned().fold(f64::MAX, f64::min);
+    let range = first_angle_range_deg(valid.iter().copied());
     eprintln!(
         "Qualisys: {} of {} frames valid (reference {}), θz range {range:.1}°, median shank rms {:.2} mm",
         valid.len(),
@@ -438,9 +445,7 @@ fn opensim_trcs_read_and_give_rigid_shank_clusters() {
         let m = foot_relative_to_shank(&trial, &shank, &foot, &options).unwrap();
         assert!(m.rows.iter().all(|r| r.valid));
         let rms = median(m.rows.iter().map(|r| r.shank_rms_mm).collect());
-        let z: Vec<f64> = m.rows.iter().map(|r| r.angles_deg[0]).collect();
-        let range =
-            z.iter().cloned().fold(f64::MIN, f64::max) - z.iter().cloned().fold(f64::MAX, f64::min);
+        let range = first_angle_range_deg(&m.rows);
         eprintln!("{file}: median shank fit rms {rms:.2} mm, θz range {range:.1}°");
         assert!(rms < 2.0, "{file}: {rms}");
         assert!((5.0..90.0).contains(&range), "{file}: {range}");

@@ -8,14 +8,8 @@ use dualeuler::sqp::SqpOptions;
 use dualeuler_core::{DualEulerAngles, ExtractOptions, Sequence, compose};
 use nalgebra::Vector3;
 
-fn reference() -> Vec<Vector3<f64>> {
-    vec![
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(30.0, 0.0, 0.0),
-        Vector3::new(0.0, 30.0, 0.0),
-        Vector3::new(10.0, 10.0, 25.0),
-    ]
-}
+mod support;
+use support::cluster::marker_cluster;
 
 /// The prescribed ZYX dual angles of frame `k`: the first angle turns past π (continuity
 /// needed), the others and the translations move slowly.
@@ -35,7 +29,7 @@ fn markers(frames: usize) -> Vec<Vector3<f64>> {
         let p = prescribed(k);
         let m = compose(Sequence::ZYX, p.angles(), p.displacements());
         let (r, t) = (m.real, m.translation());
-        out.extend(reference().iter().map(|p| r * p + t));
+        out.extend(marker_cluster().iter().map(|p| r * p + t));
     }
     if frames > 300 {
         out[4 * 300] = Vector3::repeat(f64::NAN);
@@ -75,7 +69,7 @@ fn recovers_the_prescribed_motion_continuously() {
             .collect();
         let mut seen = 0;
         dual_euler_angles(
-            &reference(),
+            &marker_cluster(),
             &picked,
             Sequence::ZYX,
             &estimator,
@@ -114,7 +108,7 @@ fn without_continuity_angles_stay_in_range() {
     let markers = markers(400);
     let mut last = None;
     dual_euler_angles(
-        &reference(),
+        &marker_cluster(),
         &markers,
         Sequence::ZYX,
         &Estimator::default(),
@@ -135,7 +129,7 @@ fn errors_of_the_whole_call() {
     let mut markers = markers(4);
     markers[2].y = f64::INFINITY;
     let result = dual_euler_angles(
-        &reference(),
+        &marker_cluster(),
         &markers,
         Sequence::ZYX,
         &Estimator::default(),

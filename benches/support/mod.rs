@@ -1,4 +1,9 @@
-//! What the benches share: a fixed-seed generator, so the inputs are the same on every run.
+//! What the benches share: a fixed-seed generator, so the inputs are the same on every run,
+//! and the root tests' marker cluster.
+
+#[allow(dead_code)] // not every bench fits markers
+#[path = "../../tests/support/cluster.rs"]
+pub mod cluster;
 
 use nalgebra::Vector3;
 use rand_distr::{Distribution, Uniform};
@@ -21,13 +26,14 @@ impl Rng {
             .sample(&mut self.0)
     }
 
+    /// Three draws, the `k`-th uniform in `[-half_widths[k], half_widths[k])`.
+    pub fn triple(&mut self, half_widths: [f64; 3]) -> [f64; 3] {
+        half_widths.map(|w| self.uniform(-w, w))
+    }
+
     /// A vector with each coordinate uniform in `[-s, s)`.
     #[allow(dead_code)] // not every bench draws vectors
     pub fn vector(&mut self, s: f64) -> Vector3<f64> {
-        Vector3::new(
-            self.uniform(-s, s),
-            self.uniform(-s, s),
-            self.uniform(-s, s),
-        )
+        Vector3::from(self.triple([s; 3]))
     }
 }

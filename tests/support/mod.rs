@@ -1,9 +1,12 @@
 //! What the root package's tests and the accuracy study share: a seeded generator
 //! (xoshiro256++ from `rand_xoshiro`, normals from `rand_distr`), so they draw noise,
-//! clusters and motions from a seed.
+//! clusters and motions from a seed, and the docs' marker cluster (`cluster.rs`, which the
+//! benches share too).
 
 // each test binary compiles this module and uses a part of it
 #![allow(dead_code)]
+
+pub mod cluster;
 
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 use rand_distr::{Distribution, StandardNormal, StandardUniform};
