@@ -301,37 +301,23 @@ fn continuity_unwraps_across_pi_and_keeps_the_motion() {
         .map(|k| compose_matrix::<f64, f64>(seq, [2.5 + 0.01 * f64::from(k), 0.2, -0.1]))
         .collect();
     let translations = vec![Vector3::new(1.0, 2.0, 3.0); n as usize];
+    let options = ExtractOptions {
+        tolerance: 1e-9,
+        continuous: true,
+        ..ExtractOptions::default()
+    };
     let mut out =
         vec![extract(seq, &DualMatrix3::identity(), &ExtractOptions::default()); n as usize];
-    extract_batch(
-        seq,
-        &rotations,
-        &translations,
-        &ExtractOptions {
-            tolerance: 1e-9,
-            continuous: true,
-            ..ExtractOptions::default()
-        },
-        &mut out,
-    )
-    .unwrap();
+    extract_batch(seq, &rotations, &translations, &options, &mut out).unwrap();
     for (k, e) in out.iter().enumerate() {
         assert_relative_eq!(e.angles.angles()[0], 2.5 + 0.01 * k as f64, epsilon = 1e-12);
     }
     assert!(out.last().unwrap().angles.angles()[0] > std::f64::consts::PI);
     // the sink form sees the same results in order
     let mut seen = Vec::new();
-    dualeuler_core::extract_each(
-        seq,
-        &rotations,
-        &translations,
-        &ExtractOptions {
-            tolerance: 1e-9,
-            continuous: true,
-            ..ExtractOptions::default()
-        },
-        |i, e| seen.push((i, e)),
-    )
+    dualeuler_core::extract_each(seq, &rotations, &translations, &options, |i, e| {
+        seen.push((i, e))
+    })
     .unwrap();
     assert!(
         seen.iter()

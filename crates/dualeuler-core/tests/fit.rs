@@ -565,43 +565,24 @@ fn batch_errors() {
             got: 7
         })
     );
-    // each output slice
-    let mut short = Outputs::new(2, 4);
-    short.tr.pop();
-    assert!(matches!(
-        fitter.fit_batch(&current, short.view()),
-        Err(FitError::LengthMismatch {
-            input: FitInput::Translations,
-            ..
-        })
-    ));
-    let mut short = Outputs::new(2, 4);
-    short.rms.pop();
-    assert!(matches!(
-        fitter.fit_batch(&current, short.view()),
-        Err(FitError::LengthMismatch {
-            input: FitInput::Rms,
-            ..
-        })
-    ));
-    let mut short = Outputs::new(2, 4);
-    short.status.pop();
-    assert!(matches!(
-        fitter.fit_batch(&current, short.view()),
-        Err(FitError::LengthMismatch {
-            input: FitInput::Status,
-            ..
-        })
-    ));
-    let mut short = Outputs::new(2, 4);
-    short.res.pop();
-    assert!(matches!(
-        fitter.fit_batch(&current, short.view()),
-        Err(FitError::LengthMismatch {
-            input: FitInput::Residuals,
-            ..
-        })
-    ));
+    // each output slice one short
+    let shorten: [(fn(&mut Outputs), FitInput); 4] = [
+        (|o| o.tr.truncate(o.tr.len() - 1), FitInput::Translations),
+        (|o| o.rms.truncate(o.rms.len() - 1), FitInput::Rms),
+        (|o| o.status.truncate(o.status.len() - 1), FitInput::Status),
+        (|o| o.res.truncate(o.res.len() - 1), FitInput::Residuals),
+    ];
+    for (shorten, expected) in shorten {
+        let mut short = Outputs::new(2, 4);
+        shorten(&mut short);
+        assert!(
+            matches!(
+                fitter.fit_batch(&current, short.view()),
+                Err(FitError::LengthMismatch { input, .. }) if input == expected
+            ),
+            "{expected:?}"
+        );
+    }
     // an infinity is an error naming the flat index
     current[6].z = f64::INFINITY;
     assert_eq!(

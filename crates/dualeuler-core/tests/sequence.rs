@@ -26,35 +26,19 @@ fn all_24_sequences_parse_and_display_as_scipy() {
 
 #[test]
 fn bad_strings_give_typed_errors() {
-    assert_eq!(
-        "ZY".parse::<Sequence>(),
-        Err(SequenceError::WrongLength { len: 2 })
-    );
-    assert_eq!(
-        "ZYXZ".parse::<Sequence>(),
-        Err(SequenceError::WrongLength { len: 4 })
-    );
-    assert_eq!(
-        "ZYW".parse::<Sequence>(),
-        Err(SequenceError::UnknownAxis { found: 'W' })
-    );
-    assert_eq!(
-        "zy1".parse::<Sequence>(),
-        Err(SequenceError::UnknownAxis { found: '1' })
-    );
-    assert_eq!("Zyx".parse::<Sequence>(), Err(SequenceError::MixedCase));
-    assert_eq!(
-        "ZZX".parse::<Sequence>(),
-        Err(SequenceError::RepeatedAxis { position: 0 })
-    );
-    assert_eq!(
-        "xyy".parse::<Sequence>(),
-        Err(SequenceError::RepeatedAxis { position: 1 })
-    );
-    assert_eq!(
-        "ZYΩ".parse::<Sequence>(),
-        Err(SequenceError::UnknownAxis { found: 'Ω' })
-    );
+    let cases = [
+        ("ZY", SequenceError::WrongLength { len: 2 }),
+        ("ZYXZ", SequenceError::WrongLength { len: 4 }),
+        ("ZYW", SequenceError::UnknownAxis { found: 'W' }),
+        ("zy1", SequenceError::UnknownAxis { found: '1' }),
+        ("Zyx", SequenceError::MixedCase),
+        ("ZZX", SequenceError::RepeatedAxis { position: 0 }),
+        ("xyy", SequenceError::RepeatedAxis { position: 1 }),
+        ("ZYΩ", SequenceError::UnknownAxis { found: 'Ω' }),
+    ];
+    for (text, error) in cases {
+        assert_eq!(text.parse::<Sequence>(), Err(error), "{text}");
+    }
     let message = SequenceError::UnknownAxis { found: 'W' }.to_string();
     assert!(
         message.contains("'W'") && message.contains("\"ZYX\""),
