@@ -4,7 +4,6 @@
 use core::fmt;
 use core::ops::Mul;
 
-use approx::{AbsDiffEq, RelativeEq};
 use nalgebra::{
     Isometry3, Matrix3, Matrix4, RealField, Rotation3, Translation3, UnitDualQuaternion,
     UnitQuaternion, Vector3,
@@ -390,22 +389,4 @@ impl<T: RealField + Copy> Mul<DualVector3<T>> for DualMatrix3<T> {
     }
 }
 
-impl<T: RealField + Copy> AbsDiffEq for DualMatrix3<T> {
-    type Epsilon = T;
-    fn default_epsilon() -> T {
-        T::default_epsilon()
-    }
-    fn abs_diff_eq(&self, other: &Self, epsilon: T) -> bool {
-        self.real.abs_diff_eq(&other.real, epsilon) && self.dual.abs_diff_eq(&other.dual, epsilon)
-    }
-}
-
-impl<T: RealField + Copy> RelativeEq for DualMatrix3<T> {
-    fn default_max_relative() -> T {
-        T::default_max_relative()
-    }
-    fn relative_eq(&self, other: &Self, epsilon: T, max_relative: T) -> bool {
-        self.real.relative_eq(&other.real, epsilon, max_relative)
-            && self.dual.relative_eq(&other.dual, epsilon, max_relative)
-    }
-}
+crate::approx_parts::approx_by_parts!(DualMatrix3);

@@ -1,6 +1,5 @@
 //! Line (dual) vectors `V + ε W`, `W = r × V` (paper Section 2.1, conventions §3).
 
-use approx::{AbsDiffEq, RelativeEq};
 use nalgebra::{Point3, RealField, Vector3};
 
 use crate::Dual;
@@ -82,22 +81,4 @@ impl<T: RealField + Copy> DualVector3<T> {
     }
 }
 
-impl<T: RealField + Copy> AbsDiffEq for DualVector3<T> {
-    type Epsilon = T;
-    fn default_epsilon() -> T {
-        T::default_epsilon()
-    }
-    fn abs_diff_eq(&self, other: &Self, epsilon: T) -> bool {
-        self.real.abs_diff_eq(&other.real, epsilon) && self.dual.abs_diff_eq(&other.dual, epsilon)
-    }
-}
-
-impl<T: RealField + Copy> RelativeEq for DualVector3<T> {
-    fn default_max_relative() -> T {
-        T::default_max_relative()
-    }
-    fn relative_eq(&self, other: &Self, epsilon: T, max_relative: T) -> bool {
-        self.real.relative_eq(&other.real, epsilon, max_relative)
-            && self.dual.relative_eq(&other.dual, epsilon, max_relative)
-    }
-}
+crate::approx_parts::approx_by_parts!(DualVector3);

@@ -47,6 +47,7 @@ compile_error!(
 /// the processor's widest vector instructions, chosen at run time (the `simd` feature).
 pub const SIMD: bool = cfg!(feature = "simd");
 
+mod approx_parts;
 mod atan2;
 mod dual;
 mod dual_matrix;

@@ -71,6 +71,19 @@ pub trait DualNum<F: RealField + Copy>:
     fn recip(self) -> Self;
 }
 
+/// The trait's functions as the `$backend`'s functions of the same names (`ComplexField`'s for
+/// reals, `Dual`'s inherent ones for duals), each `#[inline]`.
+macro_rules! delegate_to {
+    ($backend:ident: $($name:ident($($arg:ident: $ty:ty),*) -> $ret:ty),* $(,)?) => {
+        $(
+            #[inline]
+            fn $name(self $(, $arg: $ty)*) -> $ret {
+                $backend::$name(self $(, $arg)*)
+            }
+        )*
+    };
+}
+
 /// Reals: nalgebra's functions (std or libm per the crate features); `atan2` is the crate's own
 /// fast kernel (within a few ulp of the platform's, see `atan2.rs`).
 impl<F: RealField + Copy> DualNum<F> for F {
@@ -83,65 +96,15 @@ impl<F: RealField + Copy> DualNum<F> for F {
         self
     }
     #[inline]
-    fn sin(self) -> Self {
-        ComplexField::sin(self)
-    }
-    #[inline]
-    fn cos(self) -> Self {
-        ComplexField::cos(self)
-    }
-    #[inline]
-    fn tan(self) -> Self {
-        ComplexField::tan(self)
-    }
-    #[inline]
-    fn asin(self) -> Self {
-        ComplexField::asin(self)
-    }
-    #[inline]
-    fn acos(self) -> Self {
-        ComplexField::acos(self)
-    }
-    #[inline]
-    fn atan(self) -> Self {
-        ComplexField::atan(self)
-    }
-    #[inline]
-    fn sqrt(self) -> Self {
-        ComplexField::sqrt(self)
-    }
-    #[inline]
-    fn exp(self) -> Self {
-        ComplexField::exp(self)
-    }
-    #[inline]
-    fn ln(self) -> Self {
-        ComplexField::ln(self)
-    }
-    #[inline]
-    fn abs(self) -> Self {
-        ComplexField::abs(self)
-    }
-    #[inline]
-    fn recip(self) -> Self {
-        ComplexField::recip(self)
-    }
-    #[inline]
-    fn sin_cos(self) -> (Self, Self) {
-        ComplexField::sin_cos(self)
-    }
-    #[inline]
     fn atan2(self, x: Self) -> Self {
         crate::atan2::atan2(self, x)
     }
-    #[inline]
-    fn powi(self, n: i32) -> Self {
-        ComplexField::powi(self, n)
-    }
-    #[inline]
-    fn hypot(self, other: Self) -> Self {
-        ComplexField::hypot(self, other)
-    }
+    delegate_to!(ComplexField:
+        sin() -> Self, cos() -> Self, sin_cos() -> (Self, Self), tan() -> Self,
+        asin() -> Self, acos() -> Self, atan() -> Self, sqrt() -> Self, exp() -> Self,
+        ln() -> Self, powi(n: i32) -> Self, abs() -> Self, hypot(other: Self) -> Self,
+        recip() -> Self,
+    );
 }
 
 impl<F: RealField + Copy> DualNum<F> for Dual<F> {
@@ -153,64 +116,10 @@ impl<F: RealField + Copy> DualNum<F> for Dual<F> {
     fn re(self) -> F {
         self.real
     }
-    #[inline]
-    fn sin(self) -> Self {
-        Dual::sin(self)
-    }
-    #[inline]
-    fn cos(self) -> Self {
-        Dual::cos(self)
-    }
-    #[inline]
-    fn sin_cos(self) -> (Self, Self) {
-        Dual::sin_cos(self)
-    }
-    #[inline]
-    fn tan(self) -> Self {
-        Dual::tan(self)
-    }
-    #[inline]
-    fn asin(self) -> Self {
-        Dual::asin(self)
-    }
-    #[inline]
-    fn acos(self) -> Self {
-        Dual::acos(self)
-    }
-    #[inline]
-    fn atan(self) -> Self {
-        Dual::atan(self)
-    }
-    #[inline]
-    fn atan2(self, x: Self) -> Self {
-        Dual::atan2(self, x)
-    }
-    #[inline]
-    fn sqrt(self) -> Self {
-        Dual::sqrt(self)
-    }
-    #[inline]
-    fn exp(self) -> Self {
-        Dual::exp(self)
-    }
-    #[inline]
-    fn ln(self) -> Self {
-        Dual::ln(self)
-    }
-    #[inline]
-    fn powi(self, n: i32) -> Self {
-        Dual::powi(self, n)
-    }
-    #[inline]
-    fn abs(self) -> Self {
-        Dual::abs(self)
-    }
-    #[inline]
-    fn hypot(self, other: Self) -> Self {
-        Dual::hypot(self, other)
-    }
-    #[inline]
-    fn recip(self) -> Self {
-        Dual::recip(self)
-    }
+    delegate_to!(Dual:
+        sin() -> Self, cos() -> Self, sin_cos() -> (Self, Self), tan() -> Self,
+        asin() -> Self, acos() -> Self, atan() -> Self, atan2(x: Self) -> Self,
+        sqrt() -> Self, exp() -> Self, ln() -> Self, powi(n: i32) -> Self, abs() -> Self,
+        hypot(other: Self) -> Self, recip() -> Self,
+    );
 }
