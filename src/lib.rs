@@ -3,7 +3,8 @@
 //! Dual Euler angles (Ying & Kim, J. Biomechanics 35 (2002) 1647–1657) for joint kinematics:
 //! the std-level library on top of the no_std [`dualeuler_core`] — the paper's SQP estimator
 //! ([`sqp`]), smoothing ([`spline`], [`butterworth`]), pivot calibration ([`pivot`]), anatomical frames
-//! ([`anatomy`]) and marker trials ([`markers`]). The `dualeuler` command is the
+//! ([`anatomy`]) marker trials ([`markers`]) and the cells their
+//! tables share ([`table`]). The `dualeuler` command is the
 //! `dualeuler-cli` crate; the paper's two studies are `dualeuler-studies`.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -21,6 +22,7 @@ pub mod pipeline;
 pub mod pivot;
 pub mod spline;
 pub mod sqp;
+pub mod table;
 
 #[cfg(test)]
 mod tests {

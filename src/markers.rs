@@ -36,6 +36,7 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaterni
 
 use crate::anatomy::{AnatomyError, ShankLandmarks, Side, shank_frame};
 use crate::estimator::Estimator;
+use crate::table::dual_angle_cells;
 
 /// Why marker data could not be read or processed.
 #[derive(Debug, thiserror::Error)]
@@ -471,13 +472,12 @@ impl RelativeMotion {
         let mut s = String::from(RELATIVE_CSV_HEADER);
         s.push('\n');
         for r in &self.rows {
-            let [az, ay, ax] = r.angles_deg;
-            let [dz, dy, dx] = r.displacements_mm;
             s.push_str(&format!(
-                "{},{:.5},{},{az:.6},{ay:.6},{ax:.6},{dz:.6},{dy:.6},{dx:.6},{:.6},{:.6}\n",
+                "{},{:.5},{},{},{:.6},{:.6}\n",
                 r.frame,
                 r.time_s,
                 u8::from(r.valid),
+                dual_angle_cells(r.angles_deg, r.displacements_mm),
                 r.shank_rms_mm,
                 r.foot_rms_mm
             ));

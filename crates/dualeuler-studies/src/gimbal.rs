@@ -78,6 +78,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use dualeuler::estimator::Estimator;
 use dualeuler::sqp::{SqpError, SqpSolver};
+use dualeuler::table::dual_angle_cells;
 
 /// Thread pitch of every gimbal axis: 1.2 mm per turn (Section 3.1).
 pub const PITCH_MM: f64 = 1.2;
@@ -806,10 +807,9 @@ pub fn format_csv(results: &[(Estimator, Vec<StepResult>)]) -> String {
                 (i + 1).to_string(),
                 r.step.turns.to_string(),
             ];
-            cells.extend(r.prescribed.0.map(|a| format!("{:.6}", a.to_degrees())));
-            cells.extend(r.prescribed.1.map(|d| format!("{d:.6}")));
-            cells.extend(r.estimated.0.map(|a| format!("{:.6}", a.to_degrees())));
-            cells.extend(r.estimated.1.map(|d| format!("{d:.6}")));
+            for (angles, displacements) in [r.prescribed, r.estimated] {
+                cells.push(dual_angle_cells(angles.map(f64::to_degrees), displacements));
+            }
             cells.extend(r.rotation_error_deg.map(|e| format!("{e:.3e}")));
             cells.extend(r.translation_error_mm.map(|e| format!("{e:.3e}")));
             cells.push(r.converged.to_string());

@@ -77,6 +77,7 @@ use dualeuler::estimator::{Estimator, FitStatus};
 use dualeuler::pipeline::{PipelineError, dual_euler_angles};
 use dualeuler::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
 use dualeuler::spline::{SmoothError, SplineOptions, smooth_trajectory};
+use dualeuler::table::dual_angle_cells;
 
 pub use manifest::{DigitisedPoint, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Window};
 
@@ -1026,11 +1027,12 @@ impl StudyResult {
         s.push('\n');
         for t in &self.trials {
             for r in &t.rows {
-                let [az, ay, ax] = r.angles_deg;
-                let [dz, dy, dx] = r.displacements_mm;
                 s.push_str(&format!(
-                    "{},{:.5},{az:.6},{ay:.6},{ax:.6},{dz:.6},{dy:.6},{dx:.6},{:.6}\n",
-                    t.name, r.time_s, r.fit_rms_mm
+                    "{},{:.5},{},{:.6}\n",
+                    t.name,
+                    r.time_s,
+                    dual_angle_cells(r.angles_deg, r.displacements_mm),
+                    r.fit_rms_mm
                 ));
             }
         }
