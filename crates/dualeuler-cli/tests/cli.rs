@@ -130,23 +130,28 @@ fn bad_capture_files_exit_with_3() {
     assert!(text(&out.stderr).contains("junk.bin"));
 }
 
+/// A short gimbal protocol: every 17th step, 2 records a step, 5 initial records.
+const SHORT_GIMBAL: [&str; 6] = [
+    "--every",
+    "17",
+    "--records-per-step",
+    "2",
+    "--initial-records",
+    "5",
+];
+
 #[test]
 fn gimbal_without_noise_prints_table_1() {
     let dir = scratch("gimbal");
     let csv = dir.join("steps.csv");
-    let out = dualeuler(&[
-        "gimbal",
-        "--noise",
-        "none",
-        "--every",
-        "17",
-        "--records-per-step",
-        "2",
-        "--initial-records",
-        "5",
-        "--csv",
-        csv.to_str().unwrap(),
-    ]);
+    let out = dualeuler(
+        &[
+            &["gimbal", "--noise", "none"][..],
+            &SHORT_GIMBAL,
+            &["--csv", csv.to_str().unwrap()],
+        ]
+        .concat(),
+    );
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{}\n{stdout}", text(&out.stderr));
     assert!(stdout.contains("Table 1"), "{stdout}");
@@ -303,17 +308,10 @@ fn examine_and_stream_a_flock() {
 #[test]
 fn gimbal_on_the_virtual_clock_is_reproducible() {
     let args = [
-        "gimbal",
-        "--virtual-clock",
-        "--seed",
-        "3",
-        "--every",
-        "17",
-        "--records-per-step",
-        "2",
-        "--initial-records",
-        "5",
-    ];
+        &["gimbal", "--virtual-clock", "--seed", "3"][..],
+        &SHORT_GIMBAL,
+    ]
+    .concat();
     let table = |out: Output| -> String {
         assert!(out.status.success(), "{}", text(&out.stderr));
         // everything but the first line (it holds the run times)

@@ -60,6 +60,24 @@ fn record(name: &str, noise: NoiseModel) -> PathBuf {
     dir
 }
 
+/// Each of the three rotation errors (`errors[..3]`, degrees) below `rotation_deg` and each
+/// of the three translation errors (`errors[3..]`, mm) below `translation_mm`; `what` names
+/// the statistic in the message.
+fn assert_errors_below(errors: &[f64; 6], what: &str, rotation_deg: f64, translation_mm: f64) {
+    for c in 0..3 {
+        assert!(
+            errors[c] < rotation_deg,
+            "rotation {c}: {what} error {} deg",
+            errors[c]
+        );
+        assert!(
+            errors[c + 3] < translation_mm,
+            "translation {c}: {what} error {} mm",
+            errors[c + 3]
+        );
+    }
+}
+
 #[test]
 fn embedded_captures_are_what_the_generator_records() {
     // Set DUALEULER_WRITE_ANKLE_CAPTURES=1 (tools/make_ankle_captures.sh) to rewrite them.
@@ -117,14 +135,7 @@ fn noise_free_study_recovers_the_scripted_motion_tightly() {
     }
     let (max, rms) = errors(&result);
     eprintln!("noise off: max {max:.4?}, rms {rms:.4?}");
-    for c in 0..3 {
-        assert!(max[c] < 0.05, "rotation {c}: max error {} deg", max[c]);
-        assert!(
-            max[c + 3] < 0.1,
-            "translation {c}: max error {} mm",
-            max[c + 3]
-        );
-    }
+    assert_errors_below(&max, "max", 0.05, 0.1);
 }
 
 #[test]
@@ -135,14 +146,7 @@ fn embedded_study_is_within_the_papers_accuracy() {
     let result = run_study(&StudyData::embedded().unwrap(), &AnkleOptions::default()).unwrap();
     let (max, rms) = errors(&result);
     eprintln!("manual noise, smoothed: max {max:.3?}, rms {rms:.3?}");
-    for c in 0..3 {
-        assert!(rms[c] < 1.0, "rotation {c}: rms error {} deg", rms[c]);
-        assert!(
-            rms[c + 3] < 1.0,
-            "translation {c}: rms error {} mm",
-            rms[c + 3]
-        );
-    }
+    assert_errors_below(&rms, "rms", 1.0, 1.0);
     // smoothing helps: the raw fit is noisier
     let raw = run_study(
         &StudyData::embedded().unwrap(),

@@ -227,6 +227,20 @@ fn run<T: Transport>(
     a
 }
 
+/// [`run`] on the emulator behind a virtual port (no settling records).
+fn on_the_virtual_clock(
+    g: &Gimbal,
+    steps: &[Step],
+    noise: NoiseModel,
+    seed: u64,
+    initial: usize,
+    records: usize,
+) -> gimbal::Acquisition {
+    let (emu, selector) = emulator(g, steps, noise, seed);
+    let mut flock = Flock::new(VirtualPort::new(emu), Options::default());
+    run(&mut flock, steps, &selector, initial, records, 0)
+}
+
 /// Every record belongs to its step: its pose is the step's, to the word resolution (noise off).
 fn assert_records_follow_the_gimbal(g: &Gimbal, acquisition: &gimbal::Acquisition) {
     let initial = g.initial_sensor_pose();
@@ -243,9 +257,7 @@ fn assert_records_follow_the_gimbal(g: &Gimbal, acquisition: &gimbal::Acquisitio
 fn virtual_clock_noise_off_is_exact_to_the_word_resolution() {
     let g = Gimbal::default();
     let steps = gimbal::protocol(Protocol::Together);
-    let (emu, selector) = emulator(&g, &steps, NoiseModel::none(), 1);
-    let mut flock = Flock::new(VirtualPort::new(emu), Options::default());
-    let acquisition = run(&mut flock, &steps, &selector, 5, 2, 0);
+    let acquisition = on_the_virtual_clock(&g, &steps, NoiseModel::none(), 1, 5, 2);
     assert_records_follow_the_gimbal(&g, &acquisition);
     assert_within_word_resolution(&g, &acquisition, 6);
 }
@@ -254,9 +266,7 @@ fn virtual_clock_noise_off_is_exact_to_the_word_resolution() {
 fn virtual_clock_manual_noise_is_in_the_papers_range() {
     let g = Gimbal::default();
     let steps = gimbal::protocol(Protocol::Together);
-    let (emu, selector) = emulator(&g, &steps, NoiseModel::manual(), 7);
-    let mut flock = Flock::new(VirtualPort::new(emu), Options::default());
-    let acquisition = run(&mut flock, &steps, &selector, 20, 5, 0);
+    let acquisition = on_the_virtual_clock(&g, &steps, NoiseModel::manual(), 7, 20, 5);
     let mut tables = Vec::new();
     for estimator in estimators() {
         let results = analyse(&g, &acquisition, estimator, 6);
