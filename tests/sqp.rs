@@ -9,28 +9,15 @@ use proptest::prelude::*;
 mod support;
 use support::Rng;
 
+// the core's reader of the golden files this test shares with the core's fit tests
+#[allow(dead_code)] // the closed-form frames are the core's
+#[path = "../crates/dualeuler-core/tests/support/golden_fit.rs"]
+mod golden_fit;
+
 /// Recovery of a known motion from noise-free markers, and agreement of the two fitters there.
 const EPS_RECOVER: f64 = 1e-9;
 /// Relative slack on "J no larger than scipy's best" (scipy's J is rounded to its tolerance).
 const EPS_J: f64 = 1e-10;
-
-const DATA: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/crates/dualeuler-core/tests/data/fit/"
-);
-
-fn rows(name: &str) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(format!("{DATA}{name}"))
-        .expect("golden file")
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            l.split(',')
-                .map(|x| x.trim().parse().expect("number"))
-                .collect()
-        })
-        .collect()
-}
 
 struct Frame {
     reference: Vec<Vector3<f64>>,
@@ -42,22 +29,13 @@ struct Frame {
 }
 
 fn scipy_frames() -> Vec<Frame> {
-    let markers = rows("sqp_markers.csv");
-    rows("sqp_expected.csv")
+    golden_fit::sqp()
         .iter()
-        .map(|e| {
-            let mine: Vec<_> = markers.iter().filter(|m| m[0] == e[0]).collect();
-            let points = |first: usize| -> Vec<_> {
-                mine.iter()
-                    .map(|m| Vector3::from_column_slice(&m[first..first + 3]))
-                    .collect()
-            };
-            Frame {
-                reference: points(2),
-                current: points(5),
-                j_best: e[3],
-                scipy_cold: e[7] == 1.0,
-            }
+        .map(|frame| Frame {
+            reference: frame.reference(),
+            current: frame.current(),
+            j_best: frame.expected[3],
+            scipy_cold: frame.expected[7] == 1.0,
         })
         .collect()
 }

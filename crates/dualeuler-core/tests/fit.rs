@@ -9,26 +9,15 @@ use dualeuler_core::{
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 
+mod support;
+use support::golden_fit;
+
 /// Agreement with numpy's SVD answer (the 1e-10).
 const EPS_GOLDEN: f64 = 1e-10;
 /// Recovery of a known motion from noise-free markers (the 1e-9).
 const EPS_RECOVER: f64 = 1e-9;
 /// Tolerance of f32 fits of noise-free data.
 const EPS_F32: f32 = 1e-4;
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fit/");
-
-fn rows(name: &str) -> Vec<Vec<f64>> {
-    let text = std::fs::read_to_string(format!("{DATA}{name}")).expect("golden file");
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            l.split(',')
-                .map(|x| x.trim().parse().expect("number"))
-                .collect()
-        })
-        .collect()
-}
 
 struct Case {
     kind: usize,
@@ -41,23 +30,16 @@ struct Case {
 }
 
 fn golden_cases() -> Vec<Case> {
-    let markers = rows("closed_form_markers.csv");
-    rows("closed_form_expected.csv")
+    golden_fit::closed_form()
         .iter()
-        .map(|e| {
-            let mine: Vec<_> = markers.iter().filter(|m| m[0] == e[0]).collect();
-            assert_eq!(mine.len(), e[2] as usize);
+        .map(|frame| {
+            let e = &frame.expected;
+            assert_eq!(frame.markers.len(), e[2] as usize);
             Case {
                 kind: e[1] as usize,
-                reference: mine
-                    .iter()
-                    .map(|m| Vector3::new(m[2], m[3], m[4]))
-                    .collect(),
-                current: mine
-                    .iter()
-                    .map(|m| Vector3::new(m[5], m[6], m[7]))
-                    .collect(),
-                weights: mine.iter().map(|m| m[8]).collect(),
+                reference: frame.reference(),
+                current: frame.current(),
+                weights: frame.markers.iter().map(|m| m[8]).collect(),
                 rotation: Matrix3::from_row_slice(&e[3..12]),
                 translation: Vector3::new(e[12], e[13], e[14]),
                 rms: e[15],

@@ -1,6 +1,8 @@
 //! Shared strategies, tolerances and fixtures of the core's tests.
 #![allow(dead_code)] // each test binary uses a different subset
 
+pub mod golden_fit;
+
 use dualeuler_core::{Dual64, Sequence};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
