@@ -548,7 +548,8 @@ fn batch_errors() {
         })
     );
     // each output slice one short
-    let shorten: [(fn(&mut Outputs), FitInput); 4] = [
+    type Shorten = fn(&mut Outputs);
+    let shorten: [(Shorten, FitInput); 4] = [
         (|o| o.tr.truncate(o.tr.len() - 1), FitInput::Translations),
         (|o| o.rms.truncate(o.rms.len() - 1), FitInput::Rms),
         (|o| o.status.truncate(o.status.len() - 1), FitInput::Status),
