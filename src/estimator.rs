@@ -58,12 +58,13 @@ impl Estimator {
     }
 
     /// Fits every frame of `markers` (frame-major, `reference.len()` markers a frame; NaN marks
-    /// a missing marker) and hands each frame's fit to `sink(frame, fit)`, in frame order.
+    /// a missing marker) and hands each frame's fit to `sink(frame, fit)`, in frame order:
+    /// [`Self::fit_frames_with`] without weights or residuals.
     ///
     /// # Errors
     /// The reference's errors (too few or collinear markers, [`FitError::LengthMismatch`] when
-    /// `markers` is not whole frames) and an infinite coordinate ([`FitError::NotFinite`]);
-    /// `sink` has then seen some of the frames.
+    /// `markers` is not whole frames) and an infinite coordinate ([`FitError::NotFinite`], its
+    /// index into `markers`); `sink` has then seen some of the frames.
     pub fn fit_frames(
         &self,
         reference: &[Vector3<f64>],
@@ -71,6 +72,51 @@ impl Estimator {
         mut sink: impl FnMut(usize, FrameFit),
     ) -> Result<(), FitError> {
         let closed = FitReference::new(reference, None, self.fit_options())?;
+        self.fit_each(&closed, reference, markers, None, &mut sink)
+    }
+
+    /// [`Self::fit_frames`] with the closed form's marker weights (`extras.weights`, one per
+    /// reference marker: it minimises `Σ wᵢ ‖rᵢ − (R r0ᵢ + t)‖²`) and each frame's per-marker
+    /// residuals `‖rᵢ − (R r0ᵢ + t)‖` written into `extras.residuals` (frame-major like
+    /// `markers`; NaN for missing markers and frames without a fit).
+    ///
+    /// # Errors
+    /// As [`Self::fit_frames`], the core's weight errors, [`FitError::LengthMismatch`] for a
+    /// residual slice of another length than `markers`, and [`FramesError::WeightedPaper`] for
+    /// weights with the paper's estimator (its objective (A.8) is unweighted).
+    pub fn fit_frames_with(
+        &self,
+        reference: &[Vector3<f64>],
+        markers: &[Vector3<f64>],
+        extras: FitExtras<'_>,
+        mut sink: impl FnMut(usize, FrameFit),
+    ) -> Result<(), FramesError> {
+        if matches!(self, Self::Paper(_)) && extras.weights.is_some() {
+            return Err(FramesError::WeightedPaper);
+        }
+        let closed = FitReference::new(reference, extras.weights, self.fit_options())?;
+        if let Some(residuals) = &extras.residuals
+            && residuals.len() != markers.len()
+        {
+            return Err(FitError::LengthMismatch {
+                input: FitInput::Residuals,
+                expected: markers.len(),
+                got: residuals.len(),
+            }
+            .into());
+        }
+        Ok(self.fit_each(&closed, reference, markers, extras.residuals, &mut sink)?)
+    }
+
+    /// The frames of [`Self::fit_frames_with`], the closed form's reference work done.
+    fn fit_each(
+        &self,
+        closed: &FitReference<'_, f64>,
+        reference: &[Vector3<f64>],
+        markers: &[Vector3<f64>],
+        mut residuals: Option<&mut [f64]>,
+        sink: &mut impl FnMut(usize, FrameFit),
+    ) -> Result<(), FitError> {
         let m = reference.len();
         if !markers.len().is_multiple_of(m) {
             return Err(FitError::LengthMismatch {
@@ -80,15 +126,49 @@ impl Estimator {
             });
         }
         match self {
-            Self::ClosedForm(_) => fit_closed_form(&closed, markers, &mut sink),
+            Self::ClosedForm(_) => fit_closed_form(closed, markers, residuals, sink),
             Self::Paper(options) => {
                 let mut solver = SqpSolver::new(*options);
                 for (n, frame) in markers.chunks_exact(m).enumerate() {
-                    sink(n, fit_paper(&mut solver, reference, frame)?);
+                    let out = residuals.as_deref_mut().map(|r| &mut r[n * m..(n + 1) * m]);
+                    let fit = fit_paper(&mut solver, reference, frame, out)
+                        .map_err(|e| offset_error(e, n * m))?;
+                    sink(n, fit);
                 }
                 Ok(())
             }
         }
+    }
+}
+
+/// The optional inputs and outputs of [`Estimator::fit_frames_with`] beyond the markers.
+#[derive(Debug, Default)]
+pub struct FitExtras<'a> {
+    /// The closed form's marker weights, one per reference marker (default all 1).
+    pub weights: Option<&'a [f64]>,
+    /// Receives the per-marker residuals of every frame (as long as the markers).
+    pub residuals: Option<&'a mut [f64]>,
+}
+
+/// Why [`Estimator::fit_frames_with`] stopped.
+#[derive(Clone, Copy, PartialEq, Debug, thiserror::Error)]
+pub enum FramesError {
+    /// The fit's errors of the whole call (as [`Estimator::fit_frames`]'s).
+    #[error(transparent)]
+    Fit(#[from] FitError),
+    /// Weights were given to the paper's estimator, whose objective (A.8) is unweighted.
+    #[error("weights are not supported by the paper's estimator (its objective is unweighted)")]
+    WeightedPaper,
+}
+
+/// `error` with its marker index moved on by `offset` (a frame's or a chunk's first marker).
+fn offset_error(error: FitError, offset: usize) -> FitError {
+    match error {
+        FitError::NotFinite { input, index } => FitError::NotFinite {
+            input,
+            index: index + offset,
+        },
+        other => other,
     }
 }
 
@@ -230,6 +310,7 @@ impl FrameFit {
 fn fit_closed_form(
     closed: &FitReference<'_, f64>,
     markers: &[Vector3<f64>],
+    mut residuals: Option<&mut [f64]>,
     sink: &mut impl FnMut(usize, FrameFit),
 ) -> Result<(), FitError> {
     let m = closed.markers();
@@ -238,17 +319,21 @@ fn fit_closed_form(
     let mut rms = [0.0; CHUNK];
     let mut status = [FrameStatus::Valid; CHUNK];
     for (c, block) in markers.chunks(CHUNK * m).enumerate() {
-        let k = block.len() / m;
-        closed.fit_batch(
-            block,
-            BatchOutput {
-                rotations: &mut rotations[..k],
-                translations: &mut translations[..k],
-                rms: &mut rms[..k],
-                status: &mut status[..k],
-                residuals: None,
-            },
-        )?;
+        let (k, first) = (block.len() / m, c * CHUNK * m);
+        closed
+            .fit_batch(
+                block,
+                BatchOutput {
+                    rotations: &mut rotations[..k],
+                    translations: &mut translations[..k],
+                    rms: &mut rms[..k],
+                    status: &mut status[..k],
+                    residuals: residuals
+                        .as_deref_mut()
+                        .map(|r| &mut r[first..first + block.len()]),
+                },
+            )
+            .map_err(|e| offset_error(e, first))?;
         for i in 0..k {
             sink(
                 c * CHUNK + i,
@@ -266,12 +351,17 @@ fn fit_closed_form(
     Ok(())
 }
 
-/// The paper's estimator on one frame; its frame errors become statuses.
+/// The paper's estimator on one frame, its residuals into `residuals` (NaN without a fit);
+/// its frame errors become statuses.
 fn fit_paper(
     solver: &mut SqpSolver,
     reference: &[Vector3<f64>],
     frame: &[Vector3<f64>],
+    mut residuals: Option<&mut [f64]>,
 ) -> Result<FrameFit, FitError> {
+    if let Some(r) = residuals.as_deref_mut() {
+        r.fill(f64::NAN);
+    }
     let report = match solver.fit(reference, frame) {
         Ok(report) => report,
         Err(SqpError::Fit(error)) => {
@@ -292,7 +382,7 @@ fn fit_paper(
         status,
         rotation,
         translation,
-        rms: rms_residual(reference, frame, &rotation, &translation, None),
+        rms: rms_residual(reference, frame, &rotation, &translation, residuals),
         iterations: report.iterations,
         constraint_violation: report.constraint_violation,
     })

@@ -8,7 +8,7 @@ use dualeuler_core::{
 };
 use nalgebra::{Matrix3, Vector3};
 
-use crate::estimator::{Estimator, FrameFit};
+use crate::estimator::{Estimator, FitExtras, FrameFit, FramesError};
 
 /// Frames extracted at a time (the core's batch extraction runs over them).
 const CHUNK: usize = 256;
@@ -23,6 +23,18 @@ pub enum PipelineError {
     /// translation).
     #[error("dual Euler extraction: {0}")]
     Extract(#[from] BatchError),
+    /// Weights were given to the paper's estimator ([`FramesError::WeightedPaper`]).
+    #[error("marker fit: {}", FramesError::WeightedPaper)]
+    WeightedPaper,
+}
+
+impl From<FramesError> for PipelineError {
+    fn from(error: FramesError) -> Self {
+        match error {
+            FramesError::Fit(e) => Self::Fit(e),
+            FramesError::WeightedPaper => Self::WeightedPaper,
+        }
+    }
 }
 
 /// The dual Euler angles of every frame of `markers` (frame-major, `reference.len()` markers a
@@ -61,6 +73,32 @@ pub fn dual_euler_angles(
     sequence: Sequence,
     estimator: &Estimator,
     options: &ExtractOptions<f64>,
+    sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
+) -> Result<(), PipelineError> {
+    dual_euler_angles_with(
+        reference,
+        markers,
+        sequence,
+        estimator,
+        options,
+        FitExtras::default(),
+        sink,
+    )
+}
+
+/// [`dual_euler_angles`] with the fit's weights and per-marker residuals
+/// ([`Estimator::fit_frames_with`]).
+///
+/// # Errors
+/// As [`dual_euler_angles`], and [`PipelineError::WeightedPaper`] for weights with the paper's
+/// estimator.
+pub fn dual_euler_angles_with(
+    reference: &[Vector3<f64>],
+    markers: &[Vector3<f64>],
+    sequence: Sequence,
+    estimator: &Estimator,
+    options: &ExtractOptions<f64>,
+    extras: FitExtras<'_>,
     mut sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
 ) -> Result<(), PipelineError> {
     let mut series = Series {
@@ -73,7 +111,7 @@ pub fn dual_euler_angles(
         pending: Vec::with_capacity(CHUNK),
     };
     let mut failed = None;
-    estimator.fit_frames(reference, markers, |n, fit| {
+    estimator.fit_frames_with(reference, markers, extras, |n, fit| {
         if failed.is_none() {
             series.pending.push((n, fit));
             if series.pending.len() == CHUNK {

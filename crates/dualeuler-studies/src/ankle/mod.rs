@@ -985,6 +985,8 @@ pub fn trial_angles(
     .map_err(|error| match error {
         PipelineError::Fit(e) => AnkleError::Fit(e),
         PipelineError::Extract(e) => AnkleError::Extract(e.to_string()),
+        // the study passes no weights
+        e @ PipelineError::WeightedPaper => AnkleError::Extract(e.to_string()),
     })?;
     if invalid > 0 {
         return Err(AnkleError::InvalidFrames {
