@@ -10,13 +10,17 @@ use nalgebra::Vector3;
 mod support;
 use support::Rng;
 
+/// Four markers of a shank cluster (mm), not coplanar.
 fn reference() -> Vec<Vector3<f64>> {
-    vec![
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(30.0, 0.0, 0.0),
-        Vector3::new(0.0, 30.0, 0.0),
-        Vector3::new(10.0, 10.0, 25.0),
+    [
+        [5.0, -3.0, 0.0],
+        [42.0, 4.0, 6.0],
+        [-2.0, 37.0, -4.0],
+        [14.0, 9.0, 31.0],
     ]
+    .iter()
+    .map(|p| Vector3::from_row_slice(p))
+    .collect()
 }
 
 /// `frames` noisy frames of `reference`; frame 3 misses two markers (no fit), frame 5 one.
