@@ -109,6 +109,10 @@ pub fn dual_euler_angles_with(
         },
         continuity: Continuity::new(options.continuous),
         pending: Vec::with_capacity(CHUNK),
+        fitted: Vec::with_capacity(CHUNK),
+        rotations: Vec::with_capacity(CHUNK),
+        translations: Vec::with_capacity(CHUNK),
+        extractions: Vec::with_capacity(CHUNK),
     };
     let mut failed = None;
     estimator.fit_frames_with(reference, markers, extras, |n, fit| {
@@ -125,13 +129,19 @@ pub fn dual_euler_angles_with(
     Ok(series.flush(&mut sink)?)
 }
 
-/// The frames fitted but not yet extracted, and the extraction's state across them.
+/// The frames fitted but not yet extracted, the extraction's state across them, and the
+/// buffers of one chunk's extraction (reused from chunk to chunk).
 struct Series {
     sequence: Sequence,
     /// The options of each chunk's extraction (continuity is [`Self::continuity`]'s).
     options: ExtractOptions<f64>,
     continuity: Continuity<f64>,
     pending: Vec<(usize, FrameFit)>,
+    /// The indices into `pending` of the frames with a fit, and their motions and extractions.
+    fitted: Vec<usize>,
+    rotations: Vec<Matrix3<f64>>,
+    translations: Vec<Vector3<f64>>,
+    extractions: Vec<DualEulerExtraction<f64>>,
 }
 
 impl Series {
@@ -140,36 +150,43 @@ impl Series {
         &mut self,
         sink: &mut impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
     ) -> Result<(), BatchError> {
-        let fitted: Vec<usize> = (0..self.pending.len())
-            .filter(|&i| self.pending[i].1.status.has_fit())
-            .collect();
-        let rotations: Vec<Matrix3<f64>> =
-            fitted.iter().map(|&i| self.pending[i].1.rotation).collect();
-        let translations: Vec<Vector3<f64>> = fitted
-            .iter()
-            .map(|&i| self.pending[i].1.translation)
-            .collect();
-        let mut extractions = Vec::with_capacity(fitted.len());
-        extract_each(
-            self.sequence,
-            &rotations,
-            &translations,
-            &self.options,
-            |_, e| extractions.push(self.continuity.next(e)),
-        )
+        let Self {
+            sequence,
+            options,
+            continuity,
+            pending,
+            fitted,
+            rotations,
+            translations,
+            extractions,
+        } = self;
+        fitted.clear();
+        rotations.clear();
+        translations.clear();
+        extractions.clear();
+        for (i, (_, fit)) in pending.iter().enumerate() {
+            if fit.status.has_fit() {
+                fitted.push(i);
+                rotations.push(fit.rotation);
+                translations.push(fit.translation);
+            }
+        }
+        extract_each(*sequence, rotations, translations, options, |_, e| {
+            extractions.push(continuity.next(e));
+        })
         .map_err(|error| match error {
             BatchError::Frame { index, error } => BatchError::Frame {
-                index: self.pending[fitted[index]].0,
+                index: pending[fitted[index]].0,
                 error,
             },
             other @ BatchError::LengthMismatch { .. } => other,
         })?;
-        let mut extracted = fitted.iter().zip(&extractions).peekable();
-        for (i, (n, fit)) in self.pending.iter().enumerate() {
+        let mut extracted = fitted.iter().zip(extractions.iter()).peekable();
+        for (i, (n, fit)) in pending.iter().enumerate() {
             let e = extracted.next_if(|(j, _)| **j == i).map(|(_, e)| e);
             sink(*n, fit, e);
         }
-        self.pending.clear();
+        pending.clear();
         Ok(())
     }
 }
