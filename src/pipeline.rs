@@ -8,7 +8,7 @@ use dualeuler_core::{
 };
 use nalgebra::{Matrix3, Vector3};
 
-use crate::estimator::{Estimator, FrameFit};
+use crate::estimator::{Estimator, FitExtras, FrameFit, FramesError};
 
 /// Frames extracted at a time (the core's batch extraction runs over them).
 const CHUNK: usize = 256;
@@ -23,6 +23,18 @@ pub enum PipelineError {
     /// translation).
     #[error("dual Euler extraction: {0}")]
     Extract(#[from] BatchError),
+    /// Weights were given to the paper's estimator ([`FramesError::WeightedPaper`]).
+    #[error("marker fit: {}", FramesError::WeightedPaper)]
+    WeightedPaper,
+}
+
+impl From<FramesError> for PipelineError {
+    fn from(error: FramesError) -> Self {
+        match error {
+            FramesError::Fit(e) => Self::Fit(e),
+            FramesError::WeightedPaper => Self::WeightedPaper,
+        }
+    }
 }
 
 /// The dual Euler angles of every frame of `markers` (frame-major, `reference.len()` markers a
@@ -61,6 +73,32 @@ pub fn dual_euler_angles(
     sequence: Sequence,
     estimator: &Estimator,
     options: &ExtractOptions<f64>,
+    sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
+) -> Result<(), PipelineError> {
+    dual_euler_angles_with(
+        reference,
+        markers,
+        sequence,
+        estimator,
+        options,
+        FitExtras::default(),
+        sink,
+    )
+}
+
+/// [`dual_euler_angles`] with the fit's weights and per-marker residuals
+/// ([`Estimator::fit_frames_with`]).
+///
+/// # Errors
+/// As [`dual_euler_angles`], and [`PipelineError::WeightedPaper`] for weights with the paper's
+/// estimator.
+pub fn dual_euler_angles_with(
+    reference: &[Vector3<f64>],
+    markers: &[Vector3<f64>],
+    sequence: Sequence,
+    estimator: &Estimator,
+    options: &ExtractOptions<f64>,
+    extras: FitExtras<'_>,
     mut sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
 ) -> Result<(), PipelineError> {
     let mut series = Series {
@@ -71,9 +109,13 @@ pub fn dual_euler_angles(
         },
         continuity: Continuity::new(options.continuous),
         pending: Vec::with_capacity(CHUNK),
+        fitted: Vec::with_capacity(CHUNK),
+        rotations: Vec::with_capacity(CHUNK),
+        translations: Vec::with_capacity(CHUNK),
+        extractions: Vec::with_capacity(CHUNK),
     };
     let mut failed = None;
-    estimator.fit_frames(reference, markers, |n, fit| {
+    estimator.fit_frames_with(reference, markers, extras, |n, fit| {
         if failed.is_none() {
             series.pending.push((n, fit));
             if series.pending.len() == CHUNK {
@@ -87,13 +129,19 @@ pub fn dual_euler_angles(
     Ok(series.flush(&mut sink)?)
 }
 
-/// The frames fitted but not yet extracted, and the extraction's state across them.
+/// The frames fitted but not yet extracted, the extraction's state across them, and the
+/// buffers of one chunk's extraction (reused from chunk to chunk).
 struct Series {
     sequence: Sequence,
     /// The options of each chunk's extraction (continuity is [`Self::continuity`]'s).
     options: ExtractOptions<f64>,
     continuity: Continuity<f64>,
     pending: Vec<(usize, FrameFit)>,
+    /// The indices into `pending` of the frames with a fit, and their motions and extractions.
+    fitted: Vec<usize>,
+    rotations: Vec<Matrix3<f64>>,
+    translations: Vec<Vector3<f64>>,
+    extractions: Vec<DualEulerExtraction<f64>>,
 }
 
 impl Series {
@@ -102,36 +150,43 @@ impl Series {
         &mut self,
         sink: &mut impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
     ) -> Result<(), BatchError> {
-        let fitted: Vec<usize> = (0..self.pending.len())
-            .filter(|&i| self.pending[i].1.status.has_fit())
-            .collect();
-        let rotations: Vec<Matrix3<f64>> =
-            fitted.iter().map(|&i| self.pending[i].1.rotation).collect();
-        let translations: Vec<Vector3<f64>> = fitted
-            .iter()
-            .map(|&i| self.pending[i].1.translation)
-            .collect();
-        let mut extractions = Vec::with_capacity(fitted.len());
-        extract_each(
-            self.sequence,
-            &rotations,
-            &translations,
-            &self.options,
-            |_, e| extractions.push(self.continuity.next(e)),
-        )
+        let Self {
+            sequence,
+            options,
+            continuity,
+            pending,
+            fitted,
+            rotations,
+            translations,
+            extractions,
+        } = self;
+        fitted.clear();
+        rotations.clear();
+        translations.clear();
+        extractions.clear();
+        for (i, (_, fit)) in pending.iter().enumerate() {
+            if fit.status.has_fit() {
+                fitted.push(i);
+                rotations.push(fit.rotation);
+                translations.push(fit.translation);
+            }
+        }
+        extract_each(*sequence, rotations, translations, options, |_, e| {
+            extractions.push(continuity.next(e));
+        })
         .map_err(|error| match error {
             BatchError::Frame { index, error } => BatchError::Frame {
-                index: self.pending[fitted[index]].0,
+                index: pending[fitted[index]].0,
                 error,
             },
             other @ BatchError::LengthMismatch { .. } => other,
         })?;
-        let mut extracted = fitted.iter().zip(&extractions).peekable();
-        for (i, (n, fit)) in self.pending.iter().enumerate() {
+        let mut extracted = fitted.iter().zip(extractions.iter()).peekable();
+        for (i, (n, fit)) in pending.iter().enumerate() {
             let e = extracted.next_if(|(j, _)| **j == i).map(|(_, e)| e);
             sink(*n, fit, e);
         }
-        self.pending.clear();
+        pending.clear();
         Ok(())
     }
 }
