@@ -5,6 +5,7 @@
 # machines only figures measured side by side like this are compared.
 #
 # Usage: tools/bench_compare.sh REV [BENCH...]   (default benches: dual_euler fit decode)
+# BENCH_ARGS passes criterion options, e.g. BENCH_ARGS="--warm-up-time 1 --measurement-time 3".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev=${1:?usage: tools/bench_compare.sh REV [BENCH...]}
@@ -17,10 +18,10 @@ if [ ! -d "$old" ]; then
 else
   git -C "$old" checkout --quiet --detach "$rev"
 fi
-# one target directory for both trees: the dependencies are built once
-export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
-binary() { # the bench binary of BENCH built in DIR
-  (cd "$1" && cargo bench --quiet -p dualeuler --bench "$2" --no-run --message-format=json 2>/dev/null) |
+# the old tree builds into a target directory of its own: cargo names a workspace member's
+# artefacts alike wherever the tree lies, so one directory for both would mix their builds
+binary() { # the bench binary of BENCH built in DIR (into target dir TARGET)
+  (cd "$1" && CARGO_TARGET_DIR=$3 cargo bench --quiet -p dualeuler --bench "$2" --no-run --message-format=json 2>/dev/null) |
     python3 -c 'import json,sys
 for l in sys.stdin:
     m = json.loads(l)
@@ -28,13 +29,13 @@ for l in sys.stdin:
         print(m["executable"])' | tail -1
 }
 for bench in "${benches[@]}"; do
-  old_bin=$(binary "$old" "$bench")
-  new_bin=$(binary . "$bench")
+  old_bin=$(binary "$old" "$bench" "$PWD/target/bench-compare/target")
+  new_bin=$(binary . "$bench" "$PWD/target")
   for round in 1 2; do
     for side in old new; do
       bin=$old_bin; [ "$side" = new ] && bin=$new_bin
       echo "== $bench round $round: $side"
-      "$bin" --bench --noplot 2>&1 | grep -E '^[^ ].*|thrpt:' | grep -vE '^(Benchmarking|Found|Gnuplot|Warning)' || true
+      "$bin" --bench --noplot ${BENCH_ARGS:-} 2>&1 | grep -E '^[^ ].*|thrpt:' | grep -vE '^(Benchmarking|Found|Gnuplot|Warning)' || true
     done
   done
 done
