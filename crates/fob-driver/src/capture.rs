@@ -1,319 +1,72 @@
-//! Capture: the raw bytes a session received, as a `.bin` file plus a small text sidecar
-//! (`.meta`) with the layout (Birds, formats, scaling, group mode), the options, the baud
-//! and measurement rates, and one line per received chunk (offset, length, receive time).
+//! Captures: the raw bytes a session received, replayed later through the same decoder
+//! ([`crate::replay`]). The format is written down in `docs/capture-format.md`.
 //!
-//! Both files are flushed after every chunk, so a crash loses at most the last chunk.
-//! The sidecar is line-oriented text:
+//! Format 2 (written by [`CaptureWriter`]) is two files:
 //!
-//! ```text
-//! fob-capture 1
-//! baud 115200
-//! rate_hz 103.3
-//! master 1
-//! group 1
-//! quaternion conjugate
-//! bird 1 position-angles button=0 metal=0 scale=36
-//! chunk 0 39 0.012345678
-//! end records=1 bytes=39
-//! ```
+//! - `session.bin`: a self-describing header block (the line `fob-capture 2 header=<n>`
+//!   and `n` bytes of TOML: baud, rate, master, group mode, quaternion convention, every
+//!   Bird's format, button and METAL bytes and scale), then the raw stream bytes exactly as
+//!   received. It alone replays every record.
+//! - `session.idx`: the receive time of every decoded record, in CRC-checked blocks of at
+//!   most [`BLOCK_RECORDS`] records (about one byte a record). A damaged or missing block
+//!   costs only the times of its records, which are then estimated from their neighbours.
 //!
-//! Each chunk starts where the one before it ended (the first at 0) and its time is a
-//! non-negative, finite number of seconds; [`Sidecar::parse`] refuses any other line with
-//! [`Error::BadCapture`] naming the line (counted from 1).
+//! Format 1 (`.bin` + a text `.meta` sidecar with one line per read, [`sidecar`]) is
+//! still read; [`convert`] rewrites it as format 2.
 
-use std::fs::File;
-use std::io::Write;
+mod header;
+mod index;
+pub mod sidecar;
+mod timeline;
+mod writer;
+
+use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
-use crate::codec::{BirdLayout, Layout};
-use crate::command::{RecordFormat, Scale};
-use crate::error::{Error, Result};
-use crate::record::{Options, QuaternionConvention};
+pub use header::CaptureHeader;
+pub use index::BLOCK_RECORDS;
+pub(crate) use index::Index;
+pub use sidecar::{Chunk, Sidecar, sidecar_path};
+pub(crate) use timeline::Timeline;
+pub use writer::CaptureWriter;
 
-/// What a capture was recorded with.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CaptureHeader {
-    /// Baud rate of the link (informational).
-    pub baud: u32,
-    /// Measurement rate in Hz (informational).
-    pub rate_hz: f64,
-    /// Address of the unit on the port (0 standalone).
-    pub master: u8,
-    /// The decoder layout.
-    pub layout: Layout,
-    /// Quaternion convention of the recording session.
-    pub quaternion: QuaternionConvention,
+use crate::error::Result;
+use crate::replay::Replay;
+use crate::transport::Transport;
+
+/// The index path of a format-2 capture: `session.bin` → `session.idx`.
+pub fn index_path(bin: &Path) -> PathBuf {
+    bin.with_extension("idx")
 }
 
-impl CaptureHeader {
-    /// Options to decode with: the recorded quaternion convention over `base`.
-    pub fn options(&self, base: Options) -> Options {
-        Options {
-            quaternion: self.quaternion,
-            ..base
+/// Rewrite the capture `from` (either format) as a format-2 capture `to` (and its index):
+/// the same bytes, each record with the receive time it replays with. Returns the number
+/// of stream bytes written.
+///
+/// # Errors
+///
+/// What [`Replay::open`] and [`CaptureWriter::create`] return; [`crate::Error::BadCapture`]
+/// if `to` names the file `from` (it would be overwritten before it is read).
+pub fn convert(from: &Path, to: &Path) -> Result<u64> {
+    if from == to {
+        return Err(crate::Error::BadCapture(format!(
+            "cannot convert {} onto itself",
+            from.display()
+        )));
+    }
+    let mut replay = Replay::open(from)?;
+    let mut writer = CaptureWriter::create(to, replay.header())?;
+    // A replay hands out one recorded read (or the part of it that fits) per call, at
+    // that read's time.
+    let mut buf = [0u8; 4096];
+    loop {
+        let n = replay.read(&mut buf)?;
+        if n == 0 {
+            break;
         }
+        writer.chunk(&buf[..n], replay.now())?;
     }
-
-    fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
-        writeln!(w, "fob-capture 1")?;
-        writeln!(w, "baud {}", self.baud)?;
-        writeln!(w, "rate_hz {}", self.rate_hz)?;
-        writeln!(w, "master {}", self.master)?;
-        writeln!(w, "group {}", u8::from(self.layout.is_group()))?;
-        writeln!(w, "quaternion {}", self.quaternion)?;
-        for b in self.layout.birds() {
-            writeln!(
-                w,
-                "bird {} {} button={} metal={} scale={}",
-                b.address,
-                b.format,
-                u8::from(b.button),
-                u8::from(b.metal),
-                b.scale.inches()
-            )?;
-        }
-        Ok(())
-    }
-}
-
-/// One received chunk as listed in the sidecar.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Chunk {
-    /// Byte offset in the `.bin` file.
-    pub offset: u64,
-    /// Length in bytes.
-    pub len: usize,
-    /// Receive time since the session start.
-    pub time: Duration,
-}
-
-impl Chunk {
-    /// The offset after this chunk, if it starts at `expected` (chunks follow each other
-    /// without gap or overlap) and ends within the 2⁶⁴ bytes an offset can name.
-    pub(crate) fn end_after(&self, expected: u64) -> std::result::Result<u64, String> {
-        if self.offset != expected {
-            return Err(format!(
-                "chunk at offset {} where {expected} was expected",
-                self.offset
-            ));
-        }
-        u64::try_from(self.len)
-            .ok()
-            .and_then(|len| self.offset.checked_add(len))
-            .ok_or_else(|| {
-                format!(
-                    "chunk at offset {} of {} bytes ends beyond 2^64",
-                    self.offset, self.len
-                )
-            })
-    }
-}
-
-/// The sidecar path for a capture: `session.bin` → `session.meta`.
-pub fn sidecar_path(bin: &Path) -> PathBuf {
-    bin.with_extension("meta")
-}
-
-/// Writes a capture as it goes.
-#[derive(Debug)]
-pub struct CaptureWriter {
-    bin: File,
-    meta: File,
-    offset: u64,
-}
-
-impl CaptureWriter {
-    /// Create `bin` and its sidecar and write the header.
-    pub fn create(bin: impl AsRef<Path>, header: &CaptureHeader) -> Result<Self> {
-        let bin = bin.as_ref();
-        let b = File::create(bin)?;
-        let mut meta = File::create(sidecar_path(bin))?;
-        let mut head = Vec::new();
-        header.write_to(&mut head)?;
-        meta.write_all(&head)?;
-        meta.sync_data()?;
-        Ok(CaptureWriter {
-            bin: b,
-            meta,
-            offset: 0,
-        })
-    }
-
-    /// Append one received chunk: bytes first, then its sidecar line, each flushed.
-    pub fn chunk(&mut self, bytes: &[u8], time: Duration) -> Result<()> {
-        if bytes.is_empty() {
-            return Ok(());
-        }
-        self.bin.write_all(bytes)?;
-        self.bin.flush()?;
-        writeln!(
-            self.meta,
-            "chunk {} {} {:.9}",
-            self.offset,
-            bytes.len(),
-            time.as_secs_f64()
-        )?;
-        self.meta.flush()?;
-        self.offset += bytes.len() as u64;
-        Ok(())
-    }
-
-    /// Bytes written so far.
-    pub fn bytes(&self) -> u64 {
-        self.offset
-    }
-
-    /// Write the closing line (with the number of records the session decoded) and sync
-    /// both files.
-    pub fn finish(mut self, records: u64) -> Result<()> {
-        writeln!(self.meta, "end records={records} bytes={}", self.offset)?;
-        self.meta.sync_data()?;
-        self.bin.sync_data()?;
-        Ok(())
-    }
-}
-
-/// A parsed sidecar.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sidecar {
-    /// The header.
-    pub header: CaptureHeader,
-    /// Chunks in order.
-    pub chunks: Vec<Chunk>,
-    /// `(records, bytes)` from the closing line, if the session ended cleanly.
-    pub end: Option<(u64, u64)>,
-}
-
-/// A malformed sidecar line; `line` counts from 1 (the `fob-capture 1` line).
-fn bad(line: usize, what: impl std::fmt::Display) -> Error {
-    Error::BadCapture(format!("sidecar line {line}: {what}"))
-}
-
-impl Sidecar {
-    /// Parse sidecar text. A last line cut by a crash is ignored.
-    pub fn parse(text: &str) -> Result<Sidecar> {
-        let mut lines = text.lines().enumerate();
-        match lines.next() {
-            Some((_, "fob-capture 1")) => {}
-            _ => return Err(Error::BadCapture("not a fob-capture 1 sidecar".into())),
-        }
-        let complete_last = text.ends_with('\n');
-        let n_lines = text.lines().count();
-        let mut baud = 0;
-        let mut rate_hz = 0.0;
-        let mut master = 0;
-        let mut group = false;
-        let mut quaternion = QuaternionConvention::Conjugate;
-        let mut birds = Vec::new();
-        let mut chunks = Vec::new();
-        let mut end = None;
-        let mut next_offset = 0;
-        for (index, line) in lines {
-            let i = index + 1;
-            let is_last = i == n_lines;
-            let mut f = line.split_whitespace();
-            let key = f.next().unwrap_or("");
-            let rest: Vec<&str> = f.collect();
-            let parsed: Result<()> = (|| {
-                match key {
-                    "baud" => baud = num(&rest, 0, i)?,
-                    "rate_hz" => rate_hz = num(&rest, 0, i)?,
-                    "master" => master = num(&rest, 0, i)?,
-                    "group" => group = num::<u8>(&rest, 0, i)? == 1,
-                    "quaternion" => {
-                        quaternion = rest
-                            .first()
-                            .and_then(|s| s.parse().ok())
-                            .ok_or_else(|| bad(i, "quaternion"))?
-                    }
-                    "bird" => birds.push(parse_bird(&rest, i)?),
-                    "chunk" => {
-                        let c = parse_chunk(&rest, i)?;
-                        next_offset = c.end_after(next_offset).map_err(|what| bad(i, what))?;
-                        chunks.push(c);
-                    }
-                    "end" => {
-                        let kv = |k: &str| {
-                            rest.iter()
-                                .find_map(|x| x.strip_prefix(k))
-                                .and_then(|v| v.parse::<u64>().ok())
-                        };
-                        end = kv("records=").zip(kv("bytes="));
-                    }
-                    "" => {}
-                    _ => return Err(bad(i, "unknown key")),
-                }
-                Ok(())
-            })();
-            match parsed {
-                Ok(()) => {}
-                // A crash may cut the final line in half; everything before it is good.
-                Err(_) if is_last && !complete_last => break,
-                Err(e) => return Err(e),
-            }
-        }
-        let layout = if group {
-            Layout::group(birds)
-        } else {
-            match birds.as_slice() {
-                [b] => Layout::single(*b),
-                _ => return Err(Error::BadCapture("non-group capture needs one bird".into())),
-            }
-        };
-        Ok(Sidecar {
-            header: CaptureHeader {
-                baud,
-                rate_hz,
-                master,
-                layout,
-                quaternion,
-            },
-            chunks,
-            end,
-        })
-    }
-}
-
-fn num<T: std::str::FromStr>(rest: &[&str], k: usize, line: usize) -> Result<T> {
-    rest.get(k)
-        .and_then(|s| s.parse().ok())
-        .ok_or_else(|| bad(line, "bad number"))
-}
-
-fn parse_chunk(rest: &[&str], line: usize) -> Result<Chunk> {
-    let time = rest.get(2).copied().unwrap_or("");
-    Ok(Chunk {
-        offset: num(rest, 0, line)?,
-        len: num(rest, 1, line)?,
-        // Negative, NaN, infinite or beyond u64::MAX seconds are no receive time.
-        time: Duration::try_from_secs_f64(num(rest, 2, line)?).map_err(|_| {
-            bad(
-                line,
-                format!("chunk time {time:?} is not a time in seconds"),
-            )
-        })?,
-    })
-}
-
-fn parse_bird(rest: &[&str], line: usize) -> Result<BirdLayout> {
-    let address = num(rest, 0, line)?;
-    let format = rest
-        .get(1)
-        .and_then(|s| s.parse::<RecordFormat>().ok())
-        .ok_or_else(|| bad(line, "bad format"))?;
-    let flag = |k: &str| rest.iter().any(|x| *x == format!("{k}=1"));
-    let scale = rest
-        .iter()
-        .find_map(|x| x.strip_prefix("scale="))
-        .and_then(|v| v.parse::<f64>().ok())
-        .and_then(|v| Scale::from_inches(v as u32))
-        .ok_or_else(|| bad(line, "bad scale"))?;
-    Ok(BirdLayout {
-        address,
-        format,
-        button: flag("button"),
-        metal: flag("metal"),
-        scale,
-    })
+    let bytes = writer.bytes();
+    writer.finish()?;
+    Ok(bytes)
 }

@@ -77,7 +77,7 @@ pub struct Flock<T: Transport> {
     stream_timeout: Duration,
     dead: bool,
     fatal: Option<Error>,
-    capture: Option<(CaptureWriter, u64)>,
+    capture: Option<CaptureWriter>,
 }
 
 impl Flock<Serial> {
@@ -713,9 +713,9 @@ impl<T: Transport> Flock<T> {
         result.map(|()| kept)
     }
 
-    /// Start recording every record byte received (POINT replies and streams) to `bin`
-    /// and its sidecar, with the current layout. `baud` and `rate_hz` are written to the
-    /// sidecar for reference.
+    /// Start recording every record byte received (POINT replies and streams) to the
+    /// format-2 capture `bin` and its index ([`crate::capture`]), with the current layout.
+    /// `baud` (the index's time unit) and `rate_hz` go to its header.
     pub fn start_capture(
         &mut self,
         bin: impl AsRef<std::path::Path>,
@@ -729,16 +729,15 @@ impl<T: Transport> Flock<T> {
             layout: self.layout(),
             quaternion: self.options.quaternion,
         };
-        let base = self.decoder.stats().records;
-        self.capture = Some((CaptureWriter::create(bin, &header)?, base));
+        self.capture = Some(CaptureWriter::create(bin, &header)?);
         Ok(())
     }
 
-    /// Close the capture (writes the closing line). Without this call the capture still
-    /// replays; it is then reported as truncated.
+    /// Close the capture (writes the final index block). Without this call the capture
+    /// still replays every whole record; it is then reported as truncated.
     pub fn finish_capture(&mut self) -> Result<()> {
         match self.capture.take() {
-            Some((c, base)) => c.finish(self.decoder.stats().records - base),
+            Some(c) => c.finish(),
             None => Ok(()),
         }
     }
@@ -746,7 +745,7 @@ impl<T: Transport> Flock<T> {
     /// Read record bytes, teeing them into the capture.
     fn read_data(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.port.read(buf)?;
-        if let Some((c, _)) = self.capture.as_mut() {
+        if let Some(c) = self.capture.as_mut() {
             let t = self.port.now();
             if let Err(e) = c.chunk(&buf[..n], t) {
                 // A failing capture must not stop the measurement; drop it and say so.

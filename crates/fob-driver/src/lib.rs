@@ -16,7 +16,8 @@
 //!   DIP-switch baud rates, RTS reset), and the high-level [`Flock`] API: reset, identify,
 //!   auto-configure, formats, hemisphere, scale, rates, group mode, POINT, STREAM, stop,
 //!   EXAMINE/CHANGE, device errors.
-//! - [`capture`] and [`replay`]: raw byte captures with a text sidecar, flushed per chunk,
+//! - [`capture`] and [`replay`]: raw byte captures with a self-describing header and a
+//!   compact, damage-tolerant index of receive times (format 1 captures still read),
 //!   replayed through the same decoder (also as a `Flock<Replay>`).
 //! - [`emulator`]: a virtual Flock, in-process on a virtual clock ([`emulator::VirtualPort`])
 //!   or on a pseudo-terminal in real time ([`emulator::PtyEmulator`]), with pluggable motion

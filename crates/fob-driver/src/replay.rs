@@ -1,5 +1,6 @@
-//! Replay of a capture ([`crate::capture`]): the recorded chunks come back through the
-//! same [`Decoder`] with their recorded receive times. [`Replay`] is also a
+//! Replay of a capture ([`crate::capture`], either format): the recorded bytes come back
+//! through the same [`Decoder`] with their recorded receive times (format 2: one read per
+//! record, at the record's time; format 1: the recorded reads). [`Replay`] is also a
 //! [`Transport`], so `Flock<Replay>` runs the production stream path; what the driver
 //! writes is kept in [`Replay::written`].
 
@@ -7,7 +8,7 @@ use std::io::{self, Read, Write};
 use std::path::Path;
 use std::time::Duration;
 
-use crate::capture::{CaptureHeader, Chunk, Sidecar, sidecar_path};
+use crate::capture::{CaptureHeader, Chunk, Index, Sidecar, Timeline, index_path, sidecar_path};
 use crate::codec::{Decoder, DecoderStats};
 use crate::error::{DecodeError, Error, Result};
 use crate::flock::Flock;
@@ -21,7 +22,11 @@ pub struct Replay {
     header: CaptureHeader,
     data: Vec<u8>,
     chunks: Vec<Chunk>,
-    end: Option<(u64, u64)>,
+    /// The writer finished the capture (format 1: the closing line; format 2: the final
+    /// index block) and the data is as long as it said.
+    finished: bool,
+    /// Records whose receive time is estimated (format 2 without intact index blocks).
+    estimated_times: u64,
     /// Next chunk to hand out and the offset inside it.
     next: usize,
     within: usize,
@@ -35,14 +40,19 @@ pub struct Replay {
 pub struct ReplaySummary {
     /// Records decoded.
     pub records: u64,
-    /// The capture is incomplete: no closing line, the `.bin` is shorter than the sidecar
+    /// The capture is incomplete: the writer did not finish it (no closing line or final
+    /// index block, or a missing index), the `.bin` is shorter than its index or sidecar
     /// says, or the last record is cut.
     pub truncated: bool,
     /// Bytes of a final incomplete record that could not be decoded.
     pub trailing_bytes: usize,
-    /// Bytes in the `.bin` after the last listed chunk (a crash between the two writes);
-    /// they are replayed with the last chunk's time.
+    /// Bytes in the `.bin` after the last listed chunk (format 1: a crash between the two
+    /// writes); they are replayed with the last chunk's time.
     pub unlisted_bytes: usize,
+    /// Records whose receive time is estimated rather than recorded: format 2 records that
+    /// no intact index block covers (a damaged, cut or missing `.idx`), timed by the straight
+    /// line through the recorded times around them, or at the stream's rate.
+    pub estimated_times: u64,
     /// Decoder counts.
     pub stats: DecoderStats,
 }
@@ -59,16 +69,61 @@ pub struct ReplayOutput {
 }
 
 impl Replay {
-    /// Load `bin` and its sidecar (`.meta` beside it).
+    /// Load the capture `bin`: format 2 with its index (`.idx` beside it; without one
+    /// every record still replays, at estimated times), or format 1 with its sidecar
+    /// (`.meta` beside it, required).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`] if `bin` (or a format-1 sidecar) cannot be read,
+    /// [`Error::BadCapture`] for a damaged header or sidecar.
     pub fn open(bin: impl AsRef<Path>) -> Result<Replay> {
         let bin = bin.as_ref();
         let data = std::fs::read(bin)?;
+        if CaptureHeader::is_format2(&data) {
+            let index = match std::fs::read(index_path(bin)) {
+                Ok(index) => Some(index),
+                Err(e) if e.kind() == io::ErrorKind::NotFound => None,
+                Err(e) => return Err(e.into()),
+            };
+            return Replay::from_capture(data, index.as_deref());
+        }
         let text = std::fs::read_to_string(sidecar_path(bin))?;
         Replay::from_parts(Sidecar::parse(&text)?, data)
     }
 
-    /// From a parsed sidecar and the raw bytes. Chunks beyond the data are cut to it;
-    /// bytes after the last chunk become one more chunk at the last chunk's time.
+    /// A format-2 capture from the bytes of its `.bin` (header block and stream) and of its
+    /// `.idx`, if there is one. Damage in the index costs only the times it covers.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadCapture`] for a damaged header block.
+    pub fn from_capture(file: Vec<u8>, index: Option<&[u8]>) -> Result<Replay> {
+        let (header, start) = CaptureHeader::from_block(&file)?;
+        let mut data = file;
+        data.drain(..start);
+        let index = index.map(Index::parse);
+        let timeline = Timeline::new(&header, &data, index.as_ref());
+        Ok(Replay {
+            header,
+            data,
+            chunks: timeline.chunks,
+            finished: timeline.finished,
+            estimated_times: timeline.estimated,
+            next: 0,
+            within: 0,
+            tail_done: false,
+            now: Duration::ZERO,
+            written: Vec::new(),
+        })
+    }
+
+    /// A format-1 capture from its parsed sidecar and raw bytes. Chunks beyond the data are
+    /// cut to it; bytes after the last chunk become one more chunk at the last chunk's time.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadCapture`] for chunks that do not follow each other.
     pub fn from_parts(sidecar: Sidecar, data: Vec<u8>) -> Result<Replay> {
         let mut chunks = Vec::with_capacity(sidecar.chunks.len());
         let mut offset = 0u64;
@@ -86,11 +141,15 @@ impl Replay {
             });
             offset = end;
         }
+        let finished = sidecar
+            .end
+            .is_some_and(|(_, bytes)| bytes <= data.len() as u64);
         Ok(Replay {
             header: sidecar.header,
             data,
             chunks,
-            end: sidecar.end,
+            finished,
+            estimated_times: 0,
             next: 0,
             within: 0,
             tail_done: false,
@@ -113,15 +172,8 @@ impl Replay {
         self.chunks.iter().map(|c| c.len).sum()
     }
 
-    fn sidecar_claims_more(&self) -> bool {
-        match self.end {
-            Some((_, bytes)) => bytes as usize > self.data.len(),
-            None => true,
-        }
-    }
-
     /// Decode the whole capture with `options` (its quaternion convention is taken from
-    /// the sidecar).
+    /// the capture's header).
     pub fn decode(&self, options: Options) -> ReplayOutput {
         let mut d = Decoder::new(self.header.layout.clone(), self.header.options(options));
         let mut times = ReceiveTimes::default();
@@ -160,9 +212,10 @@ impl Replay {
             (d.stats().dropped_bytes - dropped_before) as usize + d.pending_bytes();
         let summary = ReplaySummary {
             records: records.len() as u64,
-            truncated: trailing_bytes > 0 || unlisted > 0 || self.sidecar_claims_more(),
+            truncated: trailing_bytes > 0 || unlisted > 0 || !self.finished,
             trailing_bytes,
             unlisted_bytes: unlisted,
+            estimated_times: self.estimated_times,
             stats: d.stats(),
         };
         ReplayOutput {

@@ -1,16 +1,16 @@
-//! Capture and replay: a committed capture (`tests/data/group3.bin` + `.meta`) decodes to
-//! exactly the rows an independent Python decoder (`tools/fob_decode.py`) wrote to
-//! `tests/data/group3.expected.csv`; the Flock stream path over a `Replay` yields the same
-//! records; a live capture replays to what was received; truncated files say so.
+//! Capture and replay: a committed format-1 capture (`tests/data/group3.bin` + `.meta`,
+//! recorded by the driver before format 2, with line noise, an overrun and a cut last
+//! record) decodes to exactly the rows an independent Python decoder (`tools/fob_decode.py`)
+//! wrote to `tests/data/group3.expected.csv`; the Flock stream path over a `Replay` yields
+//! the same records; a live capture replays to what was received; truncated files say so.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use fob_driver::capture::{CaptureHeader, CaptureWriter, sidecar_path};
-use fob_driver::codec::Layout;
-use fob_driver::emulator::{Emulator, EmulatorConfig, NoiseModel, Scripted, VirtualPort};
+use fob_driver::capture::sidecar_path;
+use fob_driver::emulator::{Emulator, EmulatorConfig, Scripted, VirtualPort};
 use fob_driver::record::EulerAngles;
-use fob_driver::{Flock, Options, RecordFormat, Replay, TimedRecord, Transport};
+use fob_driver::{Flock, Options, RecordFormat, Replay, TimedRecord};
 use nalgebra::{Isometry3, Vector3};
 
 fn data(name: &str) -> PathBuf {
@@ -41,64 +41,6 @@ fn motion() -> Scripted<impl FnMut(u8, Duration) -> Isometry3<f64> + Send> {
             150.0 + 25.0 * (0.7 * s).cos(),
         ))
     })
-}
-
-/// Regenerate the committed capture (deterministic: virtual clock, seeded noise). Run
-/// with `cargo test -p fob-driver --test replay_capture -- --ignored`, then
-/// `python tools/fob_decode.py tests/data/group3.bin > tests/data/group3.expected.csv`.
-#[test]
-#[ignore = "regenerates tests/data/group3.*"]
-fn regenerate_committed_capture() {
-    let mut cfg = EmulatorConfig::flock(3);
-    cfg.noise = NoiseModel::manual();
-    cfg.seed = 2002;
-    let port = VirtualPort::new(Emulator::new(cfg, Box::new(motion())));
-    let mut f = Flock::new(port, Options::default());
-    f.identify().unwrap();
-    f.auto_configure(3).unwrap();
-    f.set_format(1, RecordFormat::PositionAngles).unwrap();
-    f.set_button_mode(1, true).unwrap();
-    f.set_format(2, RecordFormat::PositionMatrix).unwrap();
-    f.set_format(3, RecordFormat::PositionQuaternion).unwrap();
-    f.set_group_mode(true).unwrap();
-    let header = CaptureHeader {
-        baud: 115_200,
-        rate_hz: 103.3,
-        master: 1,
-        layout: Layout::group(f.birds().to_vec()),
-        quaternion: Options::default().quaternion,
-    };
-    drop(f.stream().unwrap());
-    let bin = data("group3.bin");
-    let mut w = CaptureWriter::create(&bin, &header).unwrap();
-    let port = f.transport_mut();
-    let t0 = port.now();
-    let mut raw = Vec::new();
-    while raw.len() < 60 * header.layout.cycle_len() {
-        let mut buf = [0u8; 64];
-        if let Ok(n) = std::io::Read::read(port, &mut buf) {
-            raw.extend_from_slice(&buf[..n]);
-        }
-    }
-    // Corruption a real link shows: line noise between cycles, an overrun that drops
-    // three bytes inside Bird 2's record, and a crash that cuts the last record.
-    let cycle = header.layout.cycle_len();
-    raw.splice(20 * cycle..20 * cycle, [0x00, 0x13, 0x7F, 0x22]);
-    let cut = 40 * cycle + 4 + 13 + 5;
-    raw.drain(cut..cut + 3);
-    raw.truncate(raw.len() - 7);
-    let mut t = Duration::ZERO;
-    let mut k = 0;
-    let sizes = [7usize, 23, 13, 1, 40, 9, 31, 2];
-    let mut i = 0;
-    while k < raw.len() {
-        let n = sizes[i % sizes.len()].min(raw.len() - k);
-        i += 1;
-        t += Duration::from_micros(870 * n as u64);
-        w.chunk(&raw[k..k + n], t0 + t).unwrap();
-        k += n;
-    }
-    // No closing line: the session "crashed".
 }
 
 fn parse_csv(path: &Path) -> Vec<Vec<String>> {
@@ -202,8 +144,14 @@ fn live_capture_replays_to_what_was_received() {
     all.extend(tail);
     // The capture holds everything received, the stop reply included.
     same(&all, &out.records[..all.len()]);
-    let sidecar = std::fs::read_to_string(sidecar_path(&bin)).unwrap();
-    assert!(sidecar.contains("bird 2 quaternion"));
+    // The layout is in the data file's own header.
+    let file = std::fs::read(&bin).unwrap();
+    let head = String::from_utf8_lossy(&file[..400]);
+    assert!(head.starts_with("fob-capture 2 header="), "{head}");
+    assert!(
+        head.contains("address = 2\nformat = \"quaternion\""),
+        "{head}"
+    );
 }
 
 #[test]
