@@ -87,13 +87,13 @@ fn embedded_captures_are_what_the_generator_records() {
     for file in [
         "study.toml",
         "digitise.bin",
-        "digitise.meta",
+        "digitise.idx",
         "trial1.bin",
-        "trial1.meta",
+        "trial1.idx",
         "trial2.bin",
-        "trial2.meta",
+        "trial2.idx",
         "trial3.bin",
-        "trial3.meta",
+        "trial3.idx",
     ] {
         let fresh = std::fs::read(dir.join(file)).unwrap();
         total += fresh.len();
@@ -307,18 +307,28 @@ fn bad_manifests_and_captures_are_typed_errors() {
     std::fs::write(dir.join("trial2.bin"), &bin[..cut]).unwrap();
     let study = StudyData::open(&dir).unwrap();
     let result = run_study(&study, &AnkleOptions::default()).unwrap();
-    // three POSITION/QUATERNION records of 15 bytes (with the group address) per cycle
-    assert_eq!(result.trials[1].rows.len(), cut / 45);
+    // three POSITION/QUATERNION records of 15 bytes (with the group address) per cycle,
+    // after the header block (`fob-capture 2 header=<n>` and n bytes of TOML)
+    let line = bin.iter().position(|&b| b == b'\n').unwrap();
+    let toml: usize = std::str::from_utf8(&bin[21..line])
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(result.trials[1].rows.len(), (cut - line - 1 - toml) / 45);
+    // a missing index costs only receive times, which the study does not use
+    std::fs::remove_file(dir.join("trial3.idx")).unwrap();
+    let without = run_study(&StudyData::open(&dir).unwrap(), &AnkleOptions::default()).unwrap();
+    assert_eq!(without.trials[2].rows, result.trials[2].rows);
     // a missing capture names the file
-    std::fs::remove_file(dir.join("trial3.meta")).unwrap();
+    std::fs::rename(dir.join("trial3.bin"), dir.join("trial3.moved")).unwrap();
     match StudyData::open(&dir) {
-        Err(AnkleError::Io { path, .. }) => assert!(path.ends_with("trial3.meta")),
+        Err(AnkleError::Io { path, .. }) => assert!(path.ends_with("trial3.bin")),
         other => panic!("{other:?}"),
     }
+    std::fs::rename(dir.join("trial3.moved"), dir.join("trial3.bin")).unwrap();
     // a window beyond the session
     let long = good.replace("neutral = [0, 52]", "neutral = [0, 99999]");
     std::fs::write(dir.join("study.toml"), long).unwrap();
-    std::fs::copy(data_dir().join("trial3.meta"), dir.join("trial3.meta")).unwrap();
     match run_study(&StudyData::open(&dir).unwrap(), &AnkleOptions::default()) {
         Err(AnkleError::WindowOutOfRange { point, .. }) => assert_eq!(point, "neutral"),
         other => panic!("{other:?}"),

@@ -22,7 +22,8 @@
 //!   reports: the foot everts (rotation about y′ decreases) and rotates externally (rotation
 //!   about x″ increases) as it dorsiflexes, with translations of a few millimetres.
 //!
-//! Each session's raw bytes are captured by the driver (`.bin` + `.meta` sidecar); a text
+//! Each session's raw bytes are captured by the driver (format 2: `.bin` with its layout in
+//! a header block, `.idx` with the records' receive times); a text
 //! manifest `study.toml` names the captures, the side, the Birds and the sample windows of the
 //! neutral pose and of each digitised point ([`Manifest`]). The captures in `data/ankle/` are
 //! embedded in the library as the default study ([`StudyData::embedded`]), recorded with the
@@ -65,7 +66,6 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use dualeuler_core::{DualEulerAngles, ExtractOptions, FitError, Sequence, compose};
-use fob_driver::capture::Sidecar;
 use fob_driver::emulator::{Emulator, EmulatorConfig, MotionSource, NoiseModel, VirtualPort};
 use fob_driver::{Flock, Options, RecordFormat, Replay};
 use nalgebra::{
@@ -466,7 +466,7 @@ pub fn recorded_manifest(subject: &Subject, trials: usize) -> Manifest {
 }
 
 /// Records a study into `dir` (created if missing): `digitise.bin`, `trial1.bin`, … with
-/// their `.meta` sidecars and the manifest `study.toml`, in one power-on of an emulated
+/// their `.idx` indexes and the manifest `study.toml`, in one power-on of an emulated
 /// three-Bird flock (POSITION/QUATERNION records, group mode, 115 200 baud) on a virtual
 /// clock, so the files depend only on the arguments.
 ///
@@ -529,7 +529,6 @@ pub fn record_study(
         }
         flock.stop()?;
         flock.finish_capture()?;
-        coalesce_chunks(&dir.join(format!("{stem}.bin")))?;
     }
     let manifest = dir.join("study.toml");
     let text = recorded_manifest(subject, trials.len())
@@ -539,38 +538,6 @@ pub fn record_study(
             message: e.to_string(),
         })?;
     std::fs::write(&manifest, text).map_err(io(&manifest))?;
-    Ok(())
-}
-
-/// Rewrites a capture's sidecar with one chunk per burst of bytes (a measurement cycle's
-/// group of records) instead of one per byte as the virtual port delivers them: chunks less
-/// than two byte times apart are merged and take the time of the last. This is what a host
-/// reading the port with a larger buffer records; the bytes are unchanged.
-fn coalesce_chunks(bin: &Path) -> Result<(), AnkleError> {
-    let io = |path: &Path| {
-        let path = path.display().to_string();
-        move |error| AnkleError::Io { path, error }
-    };
-    let meta = fob_driver::capture::sidecar_path(bin);
-    let sidecar = Sidecar::parse(&std::fs::read_to_string(&meta).map_err(io(&meta))?)?;
-    let data = std::fs::read(bin).map_err(io(bin))?;
-    let gap = Duration::from_secs_f64(2.0 * 10.0 / f64::from(sidecar.header.baud));
-    let mut bursts: Vec<(usize, usize, Duration)> = Vec::new();
-    for c in &sidecar.chunks {
-        let start = c.offset as usize;
-        match bursts.last_mut() {
-            Some((_, end, t)) if *end == start && c.time.saturating_sub(*t) <= gap => {
-                *end = start + c.len;
-                *t = c.time;
-            }
-            _ => bursts.push((start, start + c.len, c.time)),
-        }
-    }
-    let mut writer = fob_driver::capture::CaptureWriter::create(bin, &sidecar.header)?;
-    for (start, end, t) in bursts {
-        writer.chunk(data.get(start..end).unwrap_or_default(), t)?;
-    }
-    writer.finish(sidecar.end.map_or(0, |(records, _)| records))?;
     Ok(())
 }
 
@@ -594,13 +561,13 @@ macro_rules! embedded_capture {
         (
             $stem,
             include_bytes!(concat!("../../data/ankle/", $stem, ".bin")).as_slice(),
-            include_str!(concat!("../../data/ankle/", $stem, ".meta")),
+            include_bytes!(concat!("../../data/ankle/", $stem, ".idx")).as_slice(),
         )
     };
 }
 
 /// The embedded default study (the captures in `data/ankle/`).
-const EMBEDDED: [(&str, &[u8], &str); 4] = [
+const EMBEDDED: [(&str, &[u8], &[u8]); 4] = [
     embedded_capture!("digitise"),
     embedded_capture!("trial1"),
     embedded_capture!("trial2"),
@@ -620,7 +587,7 @@ impl StudyData {
             EMBEDDED
                 .iter()
                 .find(|(s, _, _)| *s == stem)
-                .map(|(_, bin, meta)| (bin.to_vec(), meta.to_string()))
+                .map(|(_, bin, idx)| (bin.to_vec(), Some(idx.to_vec())))
                 .ok_or_else(|| AnkleError::BadSession {
                     session: stem.to_string(),
                     message: "not among the embedded captures".into(),
@@ -628,7 +595,8 @@ impl StudyData {
         })
     }
 
-    /// Reads `dir/study.toml` and the captures it names (`stem.bin` + `stem.meta`).
+    /// Reads `dir/study.toml` and the captures it names (`stem.bin` and, if present,
+    /// `stem.idx`; the study does not use receive times, so a missing index costs nothing).
     ///
     /// # Errors
     ///
@@ -643,19 +611,20 @@ impl StudyData {
         let manifest = String::from_utf8_lossy(&read(dir.join("study.toml"))?).into_owned();
         Self::from_sources(&manifest, |stem| {
             let bin = read(dir.join(format!("{stem}.bin")))?;
-            let meta = String::from_utf8_lossy(&read(dir.join(format!("{stem}.meta")))?).into();
-            Ok((bin, meta))
+            let idx = dir.join(format!("{stem}.idx"));
+            let idx = if idx.exists() { Some(read(idx)?) } else { None };
+            Ok((bin, idx))
         })
     }
 
     fn from_sources(
         manifest: &str,
-        mut load: impl FnMut(&str) -> Result<(Vec<u8>, String), AnkleError>,
+        mut load: impl FnMut(&str) -> Result<(Vec<u8>, Option<Vec<u8>>), AnkleError>,
     ) -> Result<Self, AnkleError> {
         let manifest = Manifest::parse(manifest)?;
         let mut replay = |stem: &str| -> Result<Replay, AnkleError> {
-            let (bin, meta) = load(stem)?;
-            Ok(Replay::from_parts(Sidecar::parse(&meta)?, bin)?)
+            let (bin, idx) = load(stem)?;
+            Ok(Replay::from_capture(bin, idx.as_deref())?)
         };
         let digitise = replay(&manifest.digitise)?;
         let trials = manifest
