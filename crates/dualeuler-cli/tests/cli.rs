@@ -251,6 +251,106 @@ fn emulate_record_replay() {
     }
 }
 
+#[test]
+fn record_killed_mid_capture_keeps_every_whole_record() {
+    let dir = scratch("kill9");
+    let bin = dir.join("session.bin");
+    let (mut emulator, path) = emulator(&["--seconds", "60", "--noise", "none"]);
+    let mut record = Command::new(env!("CARGO_BIN_EXE_dualeuler"))
+        .args(["record", "--port", &path, "--out", bin.to_str().unwrap()])
+        .args(["--count", "1000000000"])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for a few hundred records (14 bytes each), then SIGKILL the recorder.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while std::fs::metadata(&bin).map_or(0, |m| m.len()) < 6000 {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the recorder wrote nothing"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    record.kill().unwrap();
+    assert!(!record.wait().unwrap().success());
+    emulator.kill().unwrap();
+    emulator.wait().unwrap();
+    let file = std::fs::read(&bin).unwrap();
+    // The stream after the header block (`fob-capture 2 header=<n>` and n bytes of TOML).
+    let line = file.iter().position(|&b| b == b'\n').unwrap();
+    let toml: usize = std::str::from_utf8(&file[21..line])
+        .unwrap()
+        .parse()
+        .unwrap();
+    let stream = file.len() - line - 1 - toml;
+    let replay = dualeuler(&["replay", bin.to_str().unwrap()]);
+    assert!(replay.status.success(), "{}", text(&replay.stderr));
+    let summary = text(&replay.stdout);
+    let first = summary.lines().next().unwrap();
+    let number = |after: &str| -> usize {
+        let at = first.find(after).unwrap_or_else(|| panic!("{first}")) + after.len();
+        first[at..]
+            .split(|c: char| !c.is_ascii_digit())
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let records = number(": ");
+    let trailing = if first.contains("truncated (") {
+        number("truncated (")
+    } else {
+        0
+    };
+    assert!(
+        first.contains(" 0 framing errors, 0 bytes dropped"),
+        "{first}"
+    );
+    // Every byte on disk is in a whole POSITION/QUATERNION record or in the one cut by the kill.
+    assert!(records > 300, "{first}");
+    assert!(
+        trailing < 14 && records * 14 + trailing == stream,
+        "{first}: {stream} bytes"
+    );
+    // The index lost at most the block in progress: the times of under 256 records.
+    let estimated: usize = first
+        .split(", ")
+        .find_map(|part| part.strip_suffix(" receive times estimated (index damaged or missing)"))
+        .map_or(0, |n| n.parse().unwrap());
+    assert!(estimated < 256, "{first}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn capture_convert_rewrites_an_old_capture_that_replays_the_same() {
+    let old = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fob-driver/tests/data/group3.bin");
+    let new = scratch("convert").join("group3.bin");
+    let old_s = old.to_str().unwrap();
+    let new_s = new.to_str().unwrap();
+    let convert = dualeuler(&["capture-convert", old_s, new_s]);
+    assert!(convert.status.success(), "{}", text(&convert.stderr));
+    assert!(new.with_extension("idx").exists());
+    // The same records, at the same times to half a byte time (43 µs at 115 200 baud).
+    let csv = |path: &str| {
+        let out = dualeuler(&["replay", path, "--csv"]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        text(&out.stdout)
+    };
+    let (old_csv, new_csv) = (csv(old_s), csv(new_s));
+    assert_eq!(old_csv.lines().count(), new_csv.lines().count());
+    for (a, b) in old_csv.lines().zip(new_csv.lines()).skip(1) {
+        let (ta, rest_a) = a.split_once(',').unwrap();
+        let (tb, rest_b) = b.split_once(',').unwrap();
+        assert_eq!(rest_a, rest_b);
+        let dt = ta.parse::<f64>().unwrap() - tb.parse::<f64>().unwrap();
+        assert!(dt.abs() < 45e-6, "{a} vs {b}");
+    }
+    // Converting a capture onto itself is refused as a bad argument.
+    let onto = dualeuler(&["capture-convert", new_s, new_s]);
+    assert_eq!(onto.status.code(), Some(2), "{}", text(&onto.stderr));
+    std::fs::remove_dir_all(new.parent().unwrap()).unwrap();
+}
+
 /// Spawns `dualeuler emulate` with these arguments and returns it with its port.
 fn emulator(args: &[&str]) -> (std::process::Child, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_dualeuler"))

@@ -8,7 +8,9 @@ use std::io::{self, Read, Write};
 use std::path::Path;
 use std::time::Duration;
 
-use crate::capture::{CaptureHeader, Chunk, Index, Sidecar, Timeline, index_path, sidecar_path};
+use crate::capture::{
+    CaptureHeader, CaptureWriter, Chunk, Index, Sidecar, Timeline, index_path, sidecar_path,
+};
 use crate::codec::{Decoder, DecoderStats};
 use crate::error::{DecodeError, Error, Result};
 use crate::flock::Flock;
@@ -156,6 +158,32 @@ impl Replay {
             now: Duration::ZERO,
             written: Vec::new(),
         })
+    }
+
+    /// Write this capture (either format) as the format-2 capture `to` and its index: the
+    /// same bytes, each record at the receive time it replays with (to a byte time). This
+    /// is the converter of format-1 captures. Returns the stream bytes written.
+    ///
+    /// # Errors
+    ///
+    /// What [`CaptureWriter::create`] and [`CaptureWriter::chunk`] return.
+    pub fn save_as(mut self, to: impl AsRef<Path>) -> Result<u64> {
+        let mut writer = CaptureWriter::create(to, &self.header)?;
+        self.next = 0;
+        self.within = 0;
+        self.tail_done = false;
+        // Each call hands out one recorded read (or the part that fits) at that read's time.
+        let mut buf = [0u8; 4096];
+        loop {
+            let n = self.read(&mut buf)?;
+            if n == 0 {
+                break;
+            }
+            writer.chunk(&buf[..n], self.now)?;
+        }
+        let bytes = writer.bytes();
+        writer.finish()?;
+        Ok(bytes)
     }
 
     /// The capture header.

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use fob_driver::capture::{self, BLOCK_RECORDS, CaptureHeader, CaptureWriter, index_path};
+use fob_driver::capture::{BLOCK_RECORDS, CaptureHeader, CaptureWriter, index_path};
 use fob_driver::codec::encode_record;
 use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, VirtualPort};
 use fob_driver::{
@@ -57,7 +57,10 @@ fn same_records(a: &[TimedRecord], b: &[TimedRecord]) {
 fn old_capture_converts_to_the_committed_format_2_fixture() {
     // Set FOB_WRITE_CAPTURE_FIXTURES=1 to rewrite tests/data/group3v2.{bin,idx}.
     let bin = scratch("convert");
-    let bytes = capture::convert(&data("group3.bin"), &bin).unwrap();
+    let bytes = Replay::open(data("group3.bin"))
+        .unwrap()
+        .save_as(&bin)
+        .unwrap();
     assert_eq!(
         bytes,
         std::fs::read(data("group3.bin")).unwrap().len() as u64

@@ -1,5 +1,6 @@
-//! `dualeuler emulate`, `record` and `replay`: the Flock of Birds emulator on a
-//! pseudo-terminal, capture of a stream, and the summary of a capture.
+//! `dualeuler emulate`, `record`, `replay` and `capture-convert`: the Flock of Birds
+//! emulator on a pseudo-terminal, capture of a stream, the summary of a capture, and the
+//! rewrite of a format-1 capture (`.bin` + `.meta`) as format 2 (`.bin` + `.idx`).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -42,7 +43,8 @@ pub struct RecordArgs {
     /// Serial port of the Flock (or of `dualeuler emulate`).
     #[arg(long)]
     pub port: String,
-    /// Capture file (`.bin`; the sidecar is written beside it).
+    /// Capture file (`.bin`, its layout in a header block; the `.idx` index of receive
+    /// times is written beside it).
     #[arg(long)]
     pub out: PathBuf,
     /// Records to capture.
@@ -63,11 +65,21 @@ pub struct RecordArgs {
 /// Arguments of `dualeuler replay`.
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
-    /// Capture file (`.bin` with its `.meta` sidecar).
+    /// Capture file: a `.bin` with its `.idx` index (without one, every record replays at
+    /// estimated times), or a format-1 `.bin` with its `.meta` sidecar.
     pub file: PathBuf,
     /// Print every record as CSV (the columns of `dualeuler stream`) instead of the summary.
     #[arg(long)]
     pub csv: bool,
+}
+
+/// Arguments of `dualeuler capture-convert`.
+#[derive(Args, Debug)]
+pub struct ConvertArgs {
+    /// The capture to read (either format).
+    pub from: PathBuf,
+    /// The format-2 capture to write (`.bin`; its `.idx` beside it); not `from` itself.
+    pub to: PathBuf,
 }
 
 pub(super) fn run_emulate(args: &EmulateArgs) -> Result<(), CliError> {
@@ -244,13 +256,21 @@ pub(super) fn run_replay(args: &ReplayArgs) -> Result<(), CliError> {
     let out = replay.decode(Options::default());
     let s = out.summary;
     let summary = format!(
-        "{}: {} records, {} framing errors, {} bytes dropped{}",
+        "{}: {} records, {} framing errors, {} bytes dropped{}{}",
         args.file.display(),
         s.records,
         out.errors.len(),
         s.stats.dropped_bytes,
         if s.truncated {
             format!(", truncated ({} trailing bytes)", s.trailing_bytes)
+        } else {
+            String::new()
+        },
+        if s.estimated_times > 0 {
+            format!(
+                ", {} receive times estimated (index damaged or missing)",
+                s.estimated_times
+            )
         } else {
             String::new()
         }
@@ -268,5 +288,32 @@ pub(super) fn run_replay(args: &ReplayArgs) -> Result<(), CliError> {
         println!("{summary}");
         print!("{}", records_summary(&out.records));
     }
+    Ok(())
+}
+
+pub(super) fn run_capture_convert(args: &ConvertArgs) -> Result<(), CliError> {
+    let input = |source| CliError::Input {
+        path: args.from.clone(),
+        source,
+    };
+    if std::path::absolute(&args.from).ok() == std::path::absolute(&args.to).ok() {
+        return Err(CliError::Argument(format!(
+            "capture-convert would overwrite {} while reading it; name another output",
+            args.from.display()
+        )));
+    }
+    let replay = Replay::open(&args.from).map_err(input)?;
+    let bytes = replay.save_as(&args.to).map_err(|e| match e {
+        fob_driver::Error::Io(source) => CliError::Output {
+            path: args.to.clone(),
+            source,
+        },
+        other => input(other),
+    })?;
+    eprintln!(
+        "wrote {bytes} stream bytes to {} and {}",
+        args.to.display(),
+        fob_driver::capture::index_path(&args.to).display()
+    );
     Ok(())
 }

@@ -22,7 +22,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 pub use angles::{AnglesArgs, SideArg};
 pub use ankle::AnkleArgs;
-pub use device::{EmulateArgs, RecordArgs, ReplayArgs};
+pub use device::{ConvertArgs, EmulateArgs, RecordArgs, ReplayArgs};
 pub use error::CliError;
 pub use flock::{ConnectArgs, StreamArgs};
 pub use gimbal::{GimbalArgs, ProtocolArg};
@@ -75,10 +75,12 @@ pub enum Command {
     Gimbal(GimbalArgs),
     /// Run the Flock of Birds emulator on a pseudo-terminal and print its path.
     Emulate(EmulateArgs),
-    /// Capture a Flock's stream to a .bin file and its .meta sidecar.
+    /// Capture a Flock's stream to a .bin file (layout in its header) and its .idx index.
     Record(RecordArgs),
     /// Decode a capture and print a summary of its records (or, with --csv, every record).
     Replay(ReplayArgs),
+    /// Rewrite a capture (a format-1 .bin + .meta, or format 2) as a format-2 .bin + .idx.
+    CaptureConvert(ConvertArgs),
     /// List the serial ports of this machine.
     Ports,
     /// Identify a Flock and print its status, settings and error register.
@@ -128,6 +130,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Emulate(args) => device::run_emulate(&args),
         Command::Record(args) => device::run_record(&args),
         Command::Replay(args) => device::run_replay(&args),
+        Command::CaptureConvert(args) => device::run_capture_convert(&args),
         Command::Ports => flock::run_ports(),
         Command::Examine(args) => flock::run_examine(&args),
         Command::Stream(args) => flock::run_stream(&args),

@@ -1,7 +1,7 @@
 //! Format 1 captures (read, no longer written): the raw bytes as a `.bin` file plus a text
 //! sidecar (`.meta`) with the layout (Birds, formats, scaling, group mode), the options, the
 //! baud and measurement rates, and one line per received chunk (offset, length, receive
-//! time). [`super::convert`] rewrites them as format 2. The sidecar is line-oriented text:
+//! time). [`Replay::save_as`](crate::Replay::save_as) rewrites them as format 2. The sidecar is line-oriented text:
 //!
 //! ```text
 //! fob-capture 1
