@@ -129,7 +129,7 @@ struct Counts {
 /// decode_errors : int
 ///     Framing problems met in the stream.
 /// truncated : bool
-///     Whether a capture ends inside a record or before its sidecar's end.
+///     Whether a capture ends inside a record or before its writer finished it.
 ///
 /// Examples
 /// --------
@@ -390,25 +390,30 @@ pub(crate) fn decode_py(
     to_python(py, &layout, &records, false, counts)
 }
 
-/// Reads a capture file (``.bin`` with its ``.meta`` sidecar) through the driver's decoder.
+/// Reads a capture file through the driver's decoder: format 2 (``.bin`` with its layout in a
+/// header block and, beside it, the ``.idx`` index of receive times) or format 1 (``.bin``
+/// with its ``.meta`` sidecar).
 ///
 /// Parameters
 /// ----------
 /// path : str or os.PathLike
-///     The ``.bin`` file; the sidecar is the same path with ``.meta``.
+///     The ``.bin`` file. A format-2 capture without its ``.idx``, or with a damaged one,
+///     still yields every record; the times the index no longer holds are estimated from
+///     the neighbouring times (or the stream's rate).
 ///
 /// Returns
 /// -------
 /// Records or dict of int to Records
 ///     A dict keyed by Bird address for a group-mode capture. ``truncated`` says whether the
-///     file was cut short (it is read to its last complete record).
+///     file was cut short or not finished by its writer (it is read to its last complete
+///     record).
 ///
 /// Raises
 /// ------
 /// FileNotFoundError
-///     If the file or its sidecar does not exist.
+///     If the file (or a format-1 capture's sidecar) does not exist.
 /// FlockError
-///     If the sidecar cannot be parsed.
+///     If the header block or the sidecar cannot be parsed.
 ///
 /// Examples
 /// --------

@@ -182,6 +182,81 @@ def test_bad_paths(tmp_path: Path) -> None:
         fob.read_capture(bad)
 
 
+CAPTURE_V2 = DATA / "group3v2.bin"  # CAPTURE converted to format 2 (capture_format.rs)
+#: Half a byte time at 115 200 baud: format 2 keeps receive times to the nearest byte time.
+HALF_TICK = 0.5 * 10 / 115200
+
+
+def copy_v2(tmp_path: Path, index: bytes | None) -> Path:
+    bin_path = tmp_path / "v2.bin"
+    bin_path.write_bytes(CAPTURE_V2.read_bytes())
+    if index is not None:
+        bin_path.with_suffix(".idx").write_bytes(index)
+    return bin_path
+
+
+def test_format_2_capture_matches_independent_decoder() -> None:
+    by_bird = fob.read_capture(CAPTURE_V2)
+    assert isinstance(by_bird, dict)
+    rows = expected_rows()
+    for bird, records in by_bird.items():
+        mine = [r for r in rows if int(r["bird"]) == bird]
+        assert records.time is not None and len(records) == len(mine)
+        np.testing.assert_allclose(records.time, [float(r["time_s"]) for r in mine], atol=HALF_TICK)
+        words = records.raw.shape[1]
+        np.testing.assert_array_equal(records.raw, [[int(r[f"w{k}"]) for k in range(words)] for r in mine])
+
+
+@pytest.mark.parametrize(
+    "damage",
+    ["missing", "middle bytes deleted", "bytes corrupted", "cut in half", "garbage"],
+)
+def test_format_2_capture_with_a_damaged_index_keeps_every_record(tmp_path: Path, damage: str) -> None:
+    idx = CAPTURE_V2.with_suffix(".idx").read_bytes()
+    n = len(idx)
+    index = {
+        "missing": None,
+        "middle bytes deleted": idx[: n // 2] + idx[n // 2 + 30 :],
+        "bytes corrupted": idx[:100] + bytes(b ^ 0x5A for b in idx[100:110]) + idx[110:],
+        "cut in half": idx[: n // 2],
+        "garbage": b"not an index\n" * 20,
+    }[damage]
+    damaged = fob.read_capture(copy_v2(tmp_path, index))
+    intact = fob.read_capture(CAPTURE_V2)
+    assert isinstance(damaged, dict) and isinstance(intact, dict)
+    for bird, records in intact.items():
+        np.testing.assert_array_equal(damaged[bird].raw, records.raw)
+        assert records.time is not None
+        times = damaged[bird].time
+        assert times is not None and np.all(np.isfinite(times)) and np.all(np.diff(times) >= 0)
+        assert damaged[bird].truncated
+
+
+def test_format_2_capture_cut_short_reads_to_its_last_whole_record(tmp_path: Path) -> None:
+    bin_path = copy_v2(tmp_path, CAPTURE_V2.with_suffix(".idx").read_bytes())
+    data = bin_path.read_bytes()
+    bin_path.write_bytes(data[: len(data) * 2 // 3])
+    cut = fob.read_capture(bin_path)
+    full = fob.read_capture(CAPTURE_V2)
+    assert isinstance(cut, dict) and isinstance(full, dict)
+    for bird, records in cut.items():
+        assert records.truncated and 0 < len(records) < len(full[bird])
+        np.testing.assert_array_equal(records.raw, full[bird].raw[: len(records)])
+        assert records.time is not None and full[bird].time is not None
+        np.testing.assert_array_equal(records.time, full[bird].time[: len(records)])
+
+
+def test_format_2_capture_with_a_damaged_header_is_a_flock_error(tmp_path: Path) -> None:
+    bin_path = tmp_path / "bad.bin"
+    data = CAPTURE_V2.read_bytes()
+    bin_path.write_bytes(data.replace(b'"position-angles"', b'"position-angels"', 1))
+    with pytest.raises(fob.FlockError, match='capture header: unknown record format "position-angels"'):
+        fob.read_capture(bin_path)
+    bin_path.write_bytes(data[:40])
+    with pytest.raises(fob.FlockError, match="capture header: .* the file ends first"):
+        fob.read_capture(bin_path)
+
+
 def test_timeout_when_nothing_answers() -> None:
     # a pty whose other end never answers: the emulator of a different baud rate still
     # answers, so use the slave side of a pair nobody serves
