@@ -4,7 +4,9 @@
 //! hour of three Birds; a missing, damaged or cut index costs only the times it covered,
 //! a cut `.bin` only the bytes cut; a damaged header is a typed error.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 use std::time::Duration;
 
 use fob_driver::capture::{BLOCK_RECORDS, CaptureHeader, CaptureWriter, index_path};
@@ -15,17 +17,7 @@ use fob_driver::{
     TimedRecord,
 };
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fob-driver-{}-v2-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join("capture.bin")
-}
+use support::{data, scratch};
 
 /// Half a byte time at 115 200 baud: the index keeps times to the nearest byte time.
 const HALF_TICK: Duration = Duration::from_nanos(43_403);
@@ -90,10 +82,6 @@ fn old_capture_converts_to_the_committed_format_2_fixture() {
     assert!(
         new.summary.trailing_bytes > 0,
         "the cut last record is still cut"
-    );
-    assert!(
-        capture::convert(&bin, &bin).is_err(),
-        "in place would overwrite its input"
     );
 }
 

@@ -10,6 +10,8 @@
 //! `.bin` is read or refused with [`Error::BadCapture`], never a panic; arbitrary bytes
 //! after the format-2 magic are refused or read, never a panic.
 
+mod support;
+
 use std::io::Read;
 use std::sync::OnceLock;
 
@@ -50,7 +52,7 @@ fn fixture() -> &'static Fixture {
             idx: std::fs::read(index_path(&bin)).unwrap(),
             raw: Vec::new(),
         };
-        std::fs::remove_dir_all(dir).unwrap();
+        std::fs::remove_dir_all(bin.parent().unwrap()).unwrap();
         let raw = Replay::from_capture(fixture.bin.clone(), Some(&fixture.idx))
             .unwrap()
             .decode(Options::default())
@@ -125,10 +127,10 @@ fn edge_u64() -> impl Strategy<Value = u64> {
 fn edit() -> impl Strategy<Value = Edit> {
     let at = any::<usize>();
     prop_oneof![
-        (at.clone(), 1u8..=255).prop_map(|(at, mask)| Edit::Flip { at, mask }),
-        (at.clone(), 1usize..200).prop_map(|(at, len)| Edit::Delete { at, len }),
-        (at.clone(), 1usize..200).prop_map(|(at, len)| Edit::Duplicate { at, len }),
-        (at.clone(), prop::collection::vec(any::<u8>(), 1..64))
+        (at, 1u8..=255).prop_map(|(at, mask)| Edit::Flip { at, mask }),
+        (at, 1usize..200).prop_map(|(at, len)| Edit::Delete { at, len }),
+        (at, 1usize..200).prop_map(|(at, len)| Edit::Duplicate { at, len }),
+        (at, prop::collection::vec(any::<u8>(), 1..64))
             .prop_map(|(at, bytes)| Edit::Insert { at, bytes }),
         any::<usize>().prop_map(|keep| Edit::Cut { keep }),
         (
@@ -209,14 +211,7 @@ fn config(cases: u32) -> Config {
 }
 
 fn run(cases: u32, long: bool) {
-    let cases = if long {
-        std::env::var("PROPTEST_CASES")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(cases)
-    } else {
-        cases
-    };
+    let cases = support::fuzz_cases(cases, long);
     let f = fixture();
     // A damaged index costs times, never records.
     TestRunner::new(config(cases))

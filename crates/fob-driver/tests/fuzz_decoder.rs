@@ -112,14 +112,7 @@ fn mutated_stream() -> impl Strategy<Value = (Layout, Vec<u8>, Vec<usize>)> {
 }
 
 fn run(cases: u32, long: bool) {
-    let cases = if long {
-        std::env::var("PROPTEST_CASES")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(cases)
-    } else {
-        cases
-    };
+    let cases = support::fuzz_cases(cases, long);
     let cfg = Config {
         cases,
         failure_persistence: None,

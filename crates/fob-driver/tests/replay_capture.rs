@@ -4,7 +4,9 @@
 //! wrote to `tests/data/group3.expected.csv`; the Flock stream path over a `Replay` yields
 //! the same records; a live capture replays to what was received; truncated files say so.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 use std::time::Duration;
 
 use fob_driver::capture::sidecar_path;
@@ -13,17 +15,7 @@ use fob_driver::record::EulerAngles;
 use fob_driver::{Flock, Options, RecordFormat, Replay, TimedRecord};
 use nalgebra::{Isometry3, Vector3};
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fob-driver-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join("capture.bin")
-}
+use support::{data, scratch};
 
 /// Slow sinusoids about a working point, different per Bird (shank, foot, stylus-like).
 fn motion() -> Scripted<impl FnMut(u8, Duration) -> Isometry3<f64> + Send> {

@@ -88,9 +88,10 @@ fn record_ends(header: &CaptureHeader, data: &[u8]) -> Vec<u64> {
             }
         }
     };
-    drop(d.push(data));
+    // Records are taken by `poll`, where `record_end` can follow each one.
+    let _ = d.push(data);
     take(&mut d);
-    drop(d.finish());
+    let _ = d.finish();
     take(&mut d);
     ends
 }

@@ -70,7 +70,8 @@ impl CaptureWriter {
         }
         self.data.write_all(bytes)?;
         self.times.read(self.decoder.stats().bytes_in, time);
-        drop(self.decoder.push(bytes));
+        // Records are taken by `poll` in `index_records`, with their ends.
+        let _ = self.decoder.push(bytes);
         self.index_records()
     }
 
@@ -86,7 +87,7 @@ impl CaptureWriter {
     ///
     /// [`crate::Error::Io`] writing or syncing either file.
     pub fn finish(mut self) -> Result<()> {
-        drop(self.decoder.finish());
+        let _ = self.decoder.finish();
         self.index_records()?;
         self.block.finished = true;
         self.write_block()?;

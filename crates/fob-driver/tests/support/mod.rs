@@ -4,6 +4,26 @@
 use fob_driver::codec::encode_record;
 use fob_driver::{BirdLayout, DecodeError, Decoder, Layout, Options, Record, RecordFormat};
 
+/// Cases of a fuzz run: `cases`, or for a long run `PROPTEST_CASES` if it is set.
+pub fn fuzz_cases(cases: u32, long: bool) -> u32 {
+    let env = || std::env::var("PROPTEST_CASES").ok()?.parse().ok();
+    if long { env().unwrap_or(cases) } else { cases }
+}
+
+/// A committed file of `tests/data`.
+pub fn data(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+/// `capture.bin` in a fresh scratch directory of this test process named after `name`.
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("fob-driver-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join("capture.bin")
+}
+
 /// Tolerance for values that went through 14-bit quantisation (radians or fractions).
 pub const EPS_WORD: f64 = 1e-3;
 
