@@ -134,8 +134,13 @@ fn live_capture_replays_to_what_was_received() {
     assert!(!out.summary.truncated, "{:?}", out.summary);
     let mut all = live.clone();
     all.extend(tail);
-    // The capture holds everything received, the stop reply included.
-    same(&all, &out.records[..all.len()]);
+    // The capture holds everything received, the stop reply included, at the receive
+    // times to the nearest byte time (86.8 µs at 115 200 baud).
+    let replayed = &out.records[..all.len()];
+    for (x, y) in all.iter().zip(replayed) {
+        assert!(x.time.abs_diff(y.time) <= Duration::from_nanos(43_403));
+        assert_eq!((x.record.bird, &x.record.raw), (y.record.bird, &y.record.raw));
+    }
     // The layout is in the data file's own header.
     let file = std::fs::read(&bin).unwrap();
     let head = String::from_utf8_lossy(&file[..400]);
