@@ -16,13 +16,15 @@ import mpmath as mp
 
 mp.mp.dps = 40
 B = mp.mpf("1.7")
+# Doubles within 2^-30 and 2^-45 of ±1 (exact binary values), where 1 - a² loses digits.
+NEAR_ONE = [1 - 2.0**-30, -1 + 2.0**-45]
 
 ONE_ARG = {
     "sin": (mp.sin, ["-2.5", "-0.3", "0.7", "3.0"]),
     "cos": (mp.cos, ["-2.5", "-0.3", "0.7", "3.0"]),
     "tan": (mp.tan, ["-1.2", "-0.3", "0.7", "1.4"]),
-    "asin": (mp.asin, ["-0.9", "-0.3", "0.5", "0.99"]),
-    "acos": (mp.acos, ["-0.9", "-0.3", "0.5", "0.99"]),
+    "asin": (mp.asin, ["-0.9", "-0.3", "0.5", "0.99", *NEAR_ONE]),
+    "acos": (mp.acos, ["-0.9", "-0.3", "0.5", "0.99", *NEAR_ONE]),
     "atan": (mp.atan, ["-20", "-0.3", "0.7", "5"]),
     "sqrt": (mp.sqrt, ["0.01", "0.5", "2", "1e4"]),
     "exp": (mp.exp, ["-5", "-0.3", "0.7", "3"]),

@@ -133,8 +133,7 @@ impl<T: RealField + Copy> Dual<T> {
     #[inline]
     #[must_use]
     pub fn asin(self) -> Self {
-        let d = (T::one() - self.real * self.real).sqrt();
-        Self::new(self.real.asin(), self.dual_over(d).dual)
+        Self::new(self.real.asin(), self.dual_over(self.cos_of_asin()).dual)
     }
 
     /// [`Dual::asin`], or `None` when `|a| ≥ 1` (no finite derivative or no real value).
@@ -148,8 +147,7 @@ impl<T: RealField + Copy> Dual<T> {
     #[inline]
     #[must_use]
     pub fn acos(self) -> Self {
-        let d = (T::one() - self.real * self.real).sqrt();
-        Self::new(self.real.acos(), -self.dual_over(d).dual)
+        Self::new(self.real.acos(), -self.dual_over(self.cos_of_asin()).dual)
     }
 
     /// [`Dual::acos`], or `None` when `|a| ≥ 1`.
@@ -222,14 +220,23 @@ impl<T: RealField + Copy> Dual<T> {
     }
 
     /// `(a + εb)ⁿ = aⁿ + ε n aⁿ⁻¹ b`. `powi(0)` is `1 + ε0`, also at `a = 0`.
+    ///
+    /// The real part is `aⁿ` itself, so it follows IEEE at `a = 0` (`0⁻¹ = ∞`) and does not
+    /// overflow or underflow on the way (`aⁿ⁻¹ · a` would for `1e±200`). For `n < 0` the dual
+    /// part is `n aⁿ (b / a)`: each factor stays in range whenever the result does.
     #[inline]
     #[must_use]
     pub fn powi(self, n: i32) -> Self {
         if n == 0 {
             return Self::one();
         }
-        let an1 = self.real.powi(n - 1);
-        Self::new(an1 * self.real, self.dual * from_i32::<T>(n) * an1)
+        let an = self.real.powi(n);
+        let dual = if n > 0 {
+            self.dual * self.real.powi(n - 1)
+        } else {
+            an * (self.dual / self.real)
+        };
+        Self::new(an, from_i32::<T>(n) * dual)
     }
 
     /// `|a + εb| = |a| + ε b sign(a)`.
@@ -260,6 +267,13 @@ impl<T: RealField + Copy> Dual<T> {
             return Self::new(h, self.dual.hypot(other.dual));
         }
         Self::new(h, (self.real * self.dual + other.real * other.dual) / h)
+    }
+
+    /// `√(1 − a²)` as `√((1 − a)(1 + a))`: both factors are exact near `|a| = 1`, where
+    /// `1 − a²` would cancel to a few digits (the derivative of asin and acos).
+    #[inline]
+    fn cos_of_asin(self) -> T {
+        ((T::one() - self.real) * (T::one() + self.real)).sqrt()
     }
 
     /// `0 + ε (b / d)` with `b = 0` giving `0` even when `d = 0` (a zero directional derivative).

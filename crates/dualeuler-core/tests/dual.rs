@@ -140,6 +140,27 @@ fn documented_values_at_singular_points() {
 }
 
 #[test]
+fn negative_powers_follow_ieee_at_zero_and_extreme_magnitudes() {
+    // Exact values: (a + εb)⁻¹ = 1/a − ε b/a², (a + εb)⁻³ = a⁻³ − ε 3b a⁻⁴, with powers of
+    // ten exact to the last rounding of the literal.
+    let cases = [
+        (Dual64::new(1e200, 1e200), -1, Dual64::new(1e-200, -1e-200)),
+        (Dual64::new(1e-200, 1e-200), -1, Dual64::new(1e200, -1e200)),
+        (Dual64::new(1e-100, 0.0), -3, Dual64::new(1e300, 0.0)),
+        (Dual64::new(-1e100, 1e-100), -3, Dual64::new(-1e-300, -3e-500)),
+    ];
+    for (x, n, want) in cases {
+        let got = x.powi(n);
+        assert_relative_eq!(got.real, want.real, max_relative = 1e-14, epsilon = 0.0);
+        assert_relative_eq!(got.dual, want.dual, max_relative = 1e-14, epsilon = 0.0);
+    }
+    // At a zero real part IEEE gives 1/0 = ∞ (and 1/−0 = −∞).
+    assert_eq!(Dual64::new(0.0, 1.0).powi(-1).real, f64::INFINITY);
+    assert_eq!(Dual64::new(-0.0, 1.0).powi(-1).real, f64::NEG_INFINITY);
+    assert_eq!(Dual64::new(0.0, 1.0).powi(-1).dual, f64::NEG_INFINITY);
+}
+
+#[test]
 fn display_is_a_plus_b_epsilon() {
     assert_eq!(Dual64::new(1.0, 2.0).to_string(), "1 + 2ε");
     assert_eq!(Dual64::new(1.0, -2.5).to_string(), "1 - 2.5ε");
@@ -178,5 +199,5 @@ fn every_function_matches_mpmath_golden_values() {
         assert_relative_eq!(got.dual, v[5], max_relative = 1e-13, epsilon = 1e-14);
         rows += 1;
     }
-    assert_eq!(rows, 60);
+    assert_eq!(rows, 64);
 }
