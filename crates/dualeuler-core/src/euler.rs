@@ -7,7 +7,7 @@
 //! (conventions §5).
 
 use core::fmt;
-use core::ops::{Mul, Neg};
+use core::ops::{Mul, Neg, Sub};
 
 use nalgebra::{Matrix3, RealField, Vector3};
 
@@ -287,32 +287,48 @@ fn dual_conditioning<T: RealField + Copy>(
 /// the Euler angles", J. Guid. Control Dyn. 29 (2006), in matrix form); `e` is the parity of
 /// `(i, j)`.
 ///
-/// Tait–Bryan: `α = atan2(−e R[j][k], R[k][k])`, `β = atan2(e R[i][k], κ)`,
+/// Tait–Bryan: `α = atan2(−e C[j][k], C[k][k])`, `β = atan2(e R[i][k], κ)`,
 /// `γ = atan2(−e R[i][j], R[i][i])`.
-/// Proper Euler (`l` the remaining axis): `α = atan2(R[j][i], −e R[l][i])`,
+/// Proper Euler (`l` the remaining axis): `α = atan2(C[j][i], −e C[l][i])`,
 /// `β = atan2(κ, R[i][i])`, `γ = atan2(R[i][j], e R[i][l])`.
+///
+/// `C` are cofactors of `R` (`C[j][k] = R[i][j] R[k][i] − R[i][i] R[k][j]`, `C[k][k] =
+/// R[i][i] R[j][j] − R[i][j] R[j][i]`; `C[j][i] = R[i][l] R[l][j] − R[i][j] R[l][l]`,
+/// `C[l][i] = R[i][j] R[j][l] − R[i][l] R[j][j]`), which for a rotation equal the entries
+/// (`C = R`, Shuster & Markley's formulas). They are the products `R Rₖ(γ)ᵀ` (resp.
+/// `R Rᵢ(γ)ᵀ`) built from γ's own `atan2` arguments, scaled by `κ`, since
+/// `Rᵢ(α) = R Rₖ(γ)ᵀ Rⱼ(β)ᵀ`. Near the lock the entries are O(κ) with absolute rounding
+/// errors, so α from them is off by `eps / κ` and the rebuilt `R(α, β, γ)` by as much; α from
+/// the cofactors is consistent with γ and rebuilds `R` to rounding (as scipy ≥ 1.11 does from
+/// the quaternion through α ± γ, Bernardes & Viollet 2022).
 /// The middle angle from both its sine and cosine keeps β accurate near the lock, where
 /// asin/acos lose half the digits.
 #[inline(always)]
-fn angle_arguments<F: RealField + Copy, S: Copy + Neg<Output = S> + Mul<F, Output = S>>(
-    m: &impl Entries<S>,
-    axes: [usize; 3],
-    conditioning: S,
-) -> [(S, S); 3] {
+fn angle_arguments<F, S>(m: &impl Entries<S>, axes: [usize; 3], conditioning: S) -> [(S, S); 3]
+where
+    F: RealField + Copy,
+    S: Copy + Neg<Output = S> + Mul<F, Output = S> + Mul<Output = S> + Sub<Output = S>,
+{
     let (i, j, k) = (axes[0], axes[1], axes[2]);
     let e = parity::<F>(i, j);
     if i == k {
         let l = 3 - i - j;
+        let (rij, ril) = (m.at(i, j), m.at(i, l));
+        let cji = ril * m.at(l, j) - rij * m.at(l, l);
+        let cli = rij * m.at(j, l) - ril * m.at(j, j);
         [
-            (m.at(j, i), -m.at(l, i) * e),
+            (cji, -cli * e),
             (conditioning, m.at(i, i)),
-            (m.at(i, j), m.at(i, l) * e),
+            (rij, ril * e),
         ]
     } else {
+        let (rii, rij) = (m.at(i, i), m.at(i, j));
+        let cjk = rij * m.at(k, i) - rii * m.at(k, j);
+        let ckk = rii * m.at(j, j) - rij * m.at(j, i);
         [
-            (-m.at(j, k) * e, m.at(k, k)),
+            (-cjk * e, ckk),
             (m.at(i, k) * e, conditioning),
-            (-m.at(i, j) * e, m.at(i, i)),
+            (-rij * e, rii),
         ]
     }
 }

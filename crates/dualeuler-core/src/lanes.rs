@@ -10,7 +10,7 @@
 //! batch's results are those of the frame-by-frame functions.
 #![allow(clippy::needless_range_loop)] // lane loops index several arrays by one lane
 
-use core::ops::{Mul, Neg};
+use core::ops::{Mul, Neg, Sub};
 
 use nalgebra::RealField;
 
@@ -70,6 +70,29 @@ impl<T: RealField + Copy> Mul<T> for Duals<T> {
         Self {
             re: lanes!(|l| self.re[l] * k),
             du: lanes!(|l| self.du[l] * k),
+        }
+    }
+}
+
+/// `(a + εa′)(b + εb′) = ab + ε(a b′ + a′ b)` lane by lane.
+impl<T: RealField + Copy> Mul for Duals<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        Self {
+            re: lanes!(|l| self.re[l] * b.re[l]),
+            du: lanes!(|l| self.re[l] * b.du[l] + self.du[l] * b.re[l]),
+        }
+    }
+}
+
+impl<T: RealField + Copy> Sub for Duals<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        Self {
+            re: lanes!(|l| self.re[l] - b.re[l]),
+            du: lanes!(|l| self.du[l] - b.du[l]),
         }
     }
 }

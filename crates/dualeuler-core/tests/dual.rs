@@ -147,7 +147,11 @@ fn negative_powers_follow_ieee_at_zero_and_extreme_magnitudes() {
         (Dual64::new(1e200, 1e200), -1, Dual64::new(1e-200, -1e-200)),
         (Dual64::new(1e-200, 1e-200), -1, Dual64::new(1e200, -1e200)),
         (Dual64::new(1e-100, 0.0), -3, Dual64::new(1e300, 0.0)),
-        (Dual64::new(-1e100, 1e-100), -3, Dual64::new(-1e-300, -3e-500)),
+        (
+            Dual64::new(-1e100, 1e-100),
+            -3,
+            Dual64::new(-1e-300, -3e-500),
+        ),
     ];
     for (x, n, want) in cases {
         let got = x.powi(n);

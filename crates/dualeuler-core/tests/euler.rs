@@ -515,3 +515,103 @@ proptest! {
         prop_assert!((m.dual - skew(&m.translation()) * m.real).norm() < 1e-12);
     }
 }
+
+/// Rotations within `delta` (radians) of `seq`'s lock, with the absolute rounding errors of a
+/// product of rotations in every entry (as scipy's quaternion-made matrices have): the lock
+/// poses of scipy's `test_as_euler_degenerate_*` (degrees) turned by `delta` about random axes.
+fn near_lock_rotations(seq: Sequence, delta: f64) -> Vec<Matrix3<f64>> {
+    let lock =
+        |outer: [f64; 2], middle: f64| [outer[0].to_radians(), middle, outer[1].to_radians()];
+    let beta = lock_angle(seq);
+    let poses = if seq.is_proper_euler() {
+        [
+            lock([15.0, 60.0], 0.0),
+            lock([35.0, 75.0], 0.0),
+            lock([60.0, 35.0], std::f64::consts::PI),
+            lock([15.0, 25.0], std::f64::consts::PI),
+        ]
+    } else {
+        [
+            lock([45.0, 35.0], beta),
+            lock([35.0, 20.0], -beta),
+            lock([35.0, 25.0], beta),
+            lock([25.0, 15.0], -beta),
+        ]
+    };
+    let axes = [
+        Vector3::new(0.36, -0.48, 0.8),
+        Vector3::new(-0.6, 0.0, 0.8),
+        Vector3::new(0.48, 0.6, -0.64),
+    ];
+    poses
+        .iter()
+        .flat_map(|&angles| {
+            let r0 = compose_matrix::<f64, f64>(seq, angles);
+            axes.iter().map(move |axis| {
+                r0 * Rotation3::from_axis_angle(&Unit::new_normalize(*axis), delta).matrix()
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn near_the_lock_rebuilding_the_rotation_is_exact_to_rounding() {
+    // scipy's test_as_euler_degenerate_* compare the rebuilt matrix at atol 1e-12; scipy itself
+    // stays near 1e-15 for 1.1e-7 < conditioning < 1e-4 on such matrices, the bound here
+    let options = ExtractOptions::default();
+    for seq in sequences() {
+        for delta in [1e-4, 1e-5, 1e-6, 3e-7, 1.5e-7] {
+            for r in near_lock_rotations(seq, delta) {
+                let t = Vector3::new(12.0, -30.0, 7.0);
+                let m = DualMatrix3::from_rotation_translation(&r, &t);
+                let e = extract(seq, &m, &options);
+                if e.locked {
+                    continue;
+                }
+                let back = compose_matrix::<f64, f64>(seq, e.angles.angles());
+                let worst = (back - r).abs().max();
+                assert!(worst < 4e-15, "{seq} κ = {:e}: {worst:e}", e.conditioning);
+                let (angles, _, _) = extract_angles(seq, &r, &options);
+                assert_eq!(angles.angles, e.angles.angles(), "{seq}: real kernel");
+                // the translations: t = A(θ) d with the extracted angles, to rounding of the
+                // amplified translations (|d| ≈ |t| / conditioning): at most 1.6e-13 (yxz),
+                // mostly 1e-15; α from R[j][k], R[k][k] gave 3e-10 in the rotation and up to
+                // 2.5e-7 here
+                let [u1, u2, u3] = screw_axes(seq, e.angles.angles());
+                let d = e.angles.displacements();
+                let rebuilt = u1 * d[0] + u2 * d[1] + u3 * d[2];
+                let scale = d.iter().map(|x| x.abs()).fold(t.norm(), f64::max);
+                let residual = (rebuilt - t).norm() / scale;
+                assert!(
+                    residual < 3e-13,
+                    "{seq} κ = {:e}: t residual {residual:e}",
+                    e.conditioning
+                );
+            }
+            // the 8-lane kernels share the formulas (their dual entries [t]×R are made on
+            // demand, so the translations agree to rounding)
+            let rs = near_lock_rotations(seq, delta);
+            let ts = vec![Vector3::new(12.0, -30.0, 7.0); rs.len()];
+            for (k, (lane, r)) in batch(seq, &rs, &ts).iter().zip(&rs).enumerate() {
+                let one = extract(
+                    seq,
+                    &DualMatrix3::from_rotation_translation(r, &ts[k]),
+                    &options,
+                );
+                assert_eq!(
+                    lane.angles.angles(),
+                    one.angles.angles(),
+                    "{seq}: frame {k}"
+                );
+                for (a, b) in lane
+                    .angles
+                    .displacements()
+                    .iter()
+                    .zip(one.angles.displacements())
+                {
+                    assert_relative_eq!(*a, b, max_relative = 1e-12, epsilon = 1e-9);
+                }
+            }
+        }
+    }
+}
