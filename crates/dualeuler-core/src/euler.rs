@@ -316,11 +316,7 @@ where
         let (rij, ril) = (m.at(i, j), m.at(i, l));
         let cji = ril * m.at(l, j) - rij * m.at(l, l);
         let cli = rij * m.at(j, l) - ril * m.at(j, j);
-        [
-            (cji, -cli * e),
-            (conditioning, m.at(i, i)),
-            (rij, ril * e),
-        ]
+        [(cji, -cli * e), (conditioning, m.at(i, i)), (rij, ril * e)]
     } else {
         let (rii, rij) = (m.at(i, i), m.at(i, j));
         let cjk = rij * m.at(k, i) - rii * m.at(k, j);

@@ -206,6 +206,15 @@ fn quaternion_to_matrix<T: RealField + Copy>(q: &Vector4<T>, norm2: T) -> Matrix
     )
 }
 
+/// `S / bound`, the cross-covariance in units of its bound `(Σ wᵢ‖xᵢ‖² + Σ wᵢ‖yᵢ‖²) / 2`
+/// (by Cauchy–Schwarz no entry exceeds 1), and the bound that goes with it, 1. The rotation is
+/// the same, and the characteristic polynomial's fourth powers of `S` stay in range at any
+/// marker scale whose squares do (at 1e±100 unnormalised they overflow or underflow).
+#[inline(always)]
+pub(crate) fn normalised<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> (Matrix3<T>, T) {
+    (s / bound, T::one())
+}
+
 /// The rotation maximising `tr(R S)`, or `None` when no positive start exists or the largest
 /// eigenvalue is too close to the next one (the caller then uses the SVD). `bound` is an upper
 /// bound of the largest eigenvalue (see [`characteristic`]).

@@ -677,3 +677,49 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn fits_at_extreme_scales_give_the_unscaled_rotation() {
+    // issue 12 item 10: a good cluster scaled by 1e±100 was "degenerate" (the characteristic
+    // polynomial's fourth powers of S overflowed or underflowed); the oracle is the same
+    // cluster unscaled
+    let reference = cube();
+    let r = Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::new(1.0, -2.0, 0.5)), 0.9);
+    let t = Vector3::new(5.0, -7.0, 11.0);
+    let current = moved(&reference, &r, t);
+    let options = FitOptions::default();
+    let unscaled = fit_frame(&reference, &current, None, None, &options).unwrap();
+    assert!((unscaled.rotation.matrix() - r.matrix()).abs().max() < 1e-14);
+    for scale in [1e100, 1e-100, 1e150, 1e-150] {
+        let scaled = |v: &[Vector3<f64>]| v.iter().map(|p| p * scale).collect::<Vec<_>>();
+        let (r0, r1) = (scaled(&reference), scaled(&current));
+        let fit = fit_frame(&r0, &r1, None, None, &options)
+            .unwrap_or_else(|e| panic!("scale {scale:e}: {e}"));
+        let worst = (fit.rotation.matrix() - unscaled.rotation.matrix())
+            .abs()
+            .max();
+        assert!(worst < 1e-14, "scale {scale:e}: rotation off by {worst:e}");
+        assert_relative_eq!(fit.translation, t * scale, max_relative = 1e-13);
+        // the batch kernels normalise alike
+        let fitter = FitReference::new(&r0, None, &options).unwrap();
+        let frames: Vec<Vector3<f64>> = (0..9).flat_map(|_| r1.clone()).collect();
+        let out = batch(&fitter, &frames);
+        for n in 0..9 {
+            assert_eq!(
+                out.status[n],
+                FrameStatus::Valid,
+                "scale {scale:e} frame {n}"
+            );
+            assert_eq!(out.rot[n], *fit.rotation.matrix(), "scale {scale:e}");
+        }
+    }
+    // squares beyond the range of f64: the real cause, as a typed error
+    let huge: Vec<Vector3<f64>> = reference.iter().map(|p| p * 1e300).collect();
+    assert_eq!(
+        fit_frame(&huge, &huge, None, None, &options).unwrap_err(),
+        FitError::Overflow
+    );
+    let fitter = FitReference::new(&reference, None, &options).unwrap();
+    let far: Vec<Vector3<f64>> = current.iter().map(|p| p * 1e300).collect();
+    assert_eq!(fitter.fit(&far, None).unwrap_err(), FitError::Overflow);
+}

@@ -11,6 +11,7 @@ use super::{
 use crate::lanes::{Batch, LANES, Lanes, lanes, vectorized};
 use crate::qcp::{
     NEWTON_ITERATIONS, Polynomial, characteristic, eigen_rotation, key_matrix, newton_step,
+    normalised,
 };
 
 impl<T: RealField + Copy> FitReference<'_, T> {
@@ -197,20 +198,22 @@ impl<T: RealField + Copy> FitReference<'_, T> {
                 spread_current[l] += y[0] * d[0] + y[1] * d[1] + y[2] * d[2];
             }
         }
+        // normalised by its bound as in `solve_weighted` (an overflowing bound leaves the lane
+        // to the frame-by-frame kernel, which reports it)
+        let half = lit::<T>(0.5);
         let covariance = |l: usize| {
-            Matrix3::new(
+            let sl = Matrix3::new(
                 s[0][0][l], s[0][1][l], s[0][2][l], s[1][0][l], s[1][1][l], s[1][2][l], s[2][0][l],
                 s[2][1][l], s[2][2][l],
-            )
+            );
+            normalised(&sl, (self.spread + spread_current[l]) * half)
         };
         // QCP's phases across the lanes (`rotation_from_covariance`)
-        let half = lit::<T>(0.5);
         let (mut c2, mut c1, mut cc0) =
             ([T::zero(); LANES], [T::zero(); LANES], [T::zero(); LANES]);
         let mut lambda = [T::zero(); LANES];
         for l in 0..LANES {
-            let sl = covariance(l);
-            let bound = (self.spread + spread_current[l]) * half;
+            let (sl, bound) = covariance(l);
             let (p, start) = characteristic(&sl, &key_matrix(&sl), bound);
             (c2[l], c1[l], cc0[l], lambda[l]) = (p.c2, p.c1, p.c0, start);
         }
@@ -234,11 +237,12 @@ impl<T: RealField + Copy> FitReference<'_, T> {
         let mut rotation = [[T::zero(); LANES]; 9];
         let mut covered = [false; LANES];
         for l in 0..LANES {
-            let (r, separated) = eigen_rotation(&key_matrix(&covariance(l)), lambda[l]);
+            let (r, separated) = eigen_rotation(&key_matrix(&covariance(l).0), lambda[l]);
             for e in 0..9 {
                 rotation[e][l] = r[e];
             }
-            covered[l] = finite[l] & started[l] & separated;
+            let in_range = (self.spread + spread_current[l]).is_finite();
+            covered[l] = finite[l] & started[l] & separated & in_range;
         }
         let rot = |l: usize, a: usize, b: usize| rotation[3 * b + a][l];
         // t = c − R c0

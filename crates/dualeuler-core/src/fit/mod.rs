@@ -16,7 +16,7 @@ use core::fmt;
 use nalgebra::{Matrix3, RealField, Rotation3, Vector3};
 
 use crate::DualMatrix3;
-use crate::qcp::rotation_from_covariance;
+use crate::qcp::{normalised, rotation_from_covariance};
 
 mod batch;
 pub use batch::fit_batch;
@@ -139,6 +139,9 @@ pub enum FitError {
     },
     /// No weight is positive.
     ZeroWeights,
+    /// The squared distances of the markers from their centroid overflow (spreads beyond about
+    /// 1e154 length units): the fit's sums cannot be formed; rescale the coordinates.
+    Overflow,
     /// An entry is infinite (or, for weights, NaN). NaN coordinates mark missing markers and are
     /// not an error.
     NotFinite {
@@ -170,6 +173,9 @@ impl fmt::Display for FitError {
             } => write!(f, "{input} has length {got}, expected {expected}"),
             Self::NegativeWeight { index } => write!(f, "weight {index} is negative"),
             Self::ZeroWeights => f.write_str("all weights are zero"),
+            Self::Overflow => f.write_str(
+                "the markers' squared distances from their centroid overflow: rescale the coordinates",
+            ),
             Self::NotFinite { input, index } => {
                 write!(f, "{input} entry {index} is not finite")
             }
@@ -419,7 +425,7 @@ impl<'a, T: RealField + Copy> FitReference<'a, T> {
     /// # Errors
     /// [`FitError::LengthMismatch`], [`FitError::NotFinite`] (an infinite coordinate, a NaN or
     /// infinite weight), [`FitError::NegativeWeight`], [`FitError::ZeroWeights`],
-    /// [`FitError::TooFewMarkers`], [`FitError::Collinear`].
+    /// [`FitError::TooFewMarkers`], [`FitError::Collinear`], [`FitError::Overflow`].
     pub fn new(
         reference: &'a [Vector3<T>],
         weights: Option<&'a [T]>,
@@ -441,6 +447,9 @@ impl<'a, T: RealField + Copy> FitReference<'a, T> {
             });
         }
         let (ratio, spread) = collinearity(reference, weights, &centroid, used);
+        if !spread.is_finite() {
+            return Err(FitError::Overflow);
+        }
         if to_f64(ratio) < options.collinearity_tolerance {
             return Err(FitError::Collinear {
                 ratio: to_f64(ratio),
@@ -635,8 +644,16 @@ impl<'a, T: RealField + Copy> FitReference<'a, T> {
         let s = Matrix3::new(
             s[0][0], s[0][1], s[0][2], s[1][0], s[1][1], s[1][2], s[2][0], s[2][1], s[2][2],
         );
+        let bound = (spread + spread_current) * lit(0.5);
+        if !bound.is_finite() {
+            if let Some(r) = residuals_out {
+                r.fill(nan::<T>());
+            }
+            return Err(FitError::Overflow);
+        }
+        let (s, bound) = normalised(&s, bound);
         let tolerance = self.options.collinearity_tolerance;
-        let rotation = match rotation_from_covariance(&s, (spread + spread_current) * lit(0.5)) {
+        let rotation = match rotation_from_covariance(&s, bound) {
             Some(r) => r,
             None => match kabsch(&s, lit(tolerance * tolerance)) {
                 Ok(r) => r,
