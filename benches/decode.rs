@@ -39,7 +39,7 @@ fn captured_stream(seconds: u64) -> (Vec<u8>, Layout) {
             150.0,
         ))
     });
-    let mut e = Emulator::new(cfg, Box::new(motion));
+    let mut e = Emulator::new(cfg, Box::new(motion)).unwrap();
     // AUTO-CONFIG 3, one format per Bird, group mode, STREAM.
     e.input(
         &[

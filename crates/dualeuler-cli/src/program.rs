@@ -11,16 +11,23 @@ use clap::Parser;
 use crate::cli::{Cli, run};
 
 /// Writes `error` and its chain of causes as the program reports them:
-/// `dualeuler: {error}`, then one `  caused by: {cause}` line per source.
+/// `dualeuler: {error}`, then one `  caused by: {cause}` line per source whose text the line
+/// before does not already show (many errors print their source in their own message), so
+/// each error is said once.
 ///
 /// # Errors
 ///
 /// Those of writing to `out`.
 pub fn write_error(out: &mut dyn Write, error: &dyn Error) -> std::io::Result<()> {
     writeln!(out, "dualeuler: {error}")?;
+    let mut shown = error.to_string();
     let mut cause = error.source();
     while let Some(c) = cause {
-        writeln!(out, "  caused by: {c}")?;
+        let text = c.to_string();
+        if !shown.contains(&text) {
+            writeln!(out, "  caused by: {text}")?;
+            shown = text;
+        }
         cause = c.source();
     }
     Ok(())

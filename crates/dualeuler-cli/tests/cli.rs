@@ -251,6 +251,31 @@ fn emulate_record_replay() {
     }
 }
 
+#[test]
+fn record_on_a_full_disk_exits_6_and_says_so_once() {
+    // issue 12 item 7: the capture's write error was reported as a port failure (exit 4)
+    let (mut emulator, path) = emulator(&["--seconds", "60", "--noise", "none"]);
+    let record = dualeuler(&[
+        "record",
+        "--port",
+        &path,
+        "--out",
+        "/dev/full",
+        "--count",
+        "400",
+    ]);
+    emulator.kill().unwrap();
+    emulator.wait().unwrap();
+    let stderr = text(&record.stderr);
+    assert_eq!(record.status.code(), Some(6), "{stderr}");
+    assert!(stderr.contains("cannot write /dev/full"), "{stderr}");
+    assert_eq!(
+        stderr.matches("No space left on device").count(),
+        1,
+        "{stderr}"
+    );
+}
+
 /// Spawns `dualeuler emulate` with these arguments and returns it with its port.
 fn emulator(args: &[&str]) -> (std::process::Child, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_dualeuler"))

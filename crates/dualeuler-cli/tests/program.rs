@@ -51,3 +51,45 @@ fn exit_codes_are_those_of_the_binary() {
     // a command's error: its exit code (3: an unreadable input file)
     assert_eq!(main(["dualeuler", "replay", "/nonexistent/capture.bin"]), 3);
 }
+
+#[test]
+fn an_error_that_shows_its_source_is_said_once() {
+    // CliError::Output's message ends with its source, which is also its `source()`
+    let error = dualeuler_cli::cli::CliError::Output {
+        path: "out.bin".into(),
+        source: std::io::Error::other("No space left on device"),
+    };
+    let mut out = Vec::new();
+    write_error(&mut out, &error).unwrap();
+    assert_eq!(
+        String::from_utf8(out).unwrap(),
+        "dualeuler: cannot write out.bin: No space left on device\n"
+    );
+}
+
+#[test]
+fn emulator_and_record_arguments_out_of_range_are_usage_errors() {
+    for args in [
+        &["emulate", "--rate", "inf"][..],
+        &["emulate", "--rate", "1e300"],
+        &["emulate", "--rate", "0"],
+        &["emulate", "--rate", "nan"],
+        &["emulate", "--rate", "-5"],
+        &["emulate", "--seconds", "inf"],
+        &["emulate", "--seconds", "1e300"],
+        &["emulate", "--seconds", "-1"],
+        &["emulate", "--birds", "200"],
+        &[
+            "record",
+            "--port",
+            "/dev/null",
+            "--out",
+            "x.bin",
+            "--count",
+            "0",
+        ],
+    ] {
+        let argv = std::iter::once("dualeuler").chain(args.iter().copied());
+        assert_eq!(main(argv), 2, "{args:?}");
+    }
+}

@@ -195,7 +195,7 @@ fn emulator(
     let mut config = EmulatorConfig::standalone();
     config.noise = noise;
     config.seed = seed;
-    (Emulator::new(config, Box::new(motion)), selector)
+    (Emulator::new(config, Box::new(motion)).unwrap(), selector)
 }
 
 fn run<T: Transport>(

@@ -261,6 +261,9 @@ pub enum Error {
         /// What is wrong with it.
         what: String,
     },
+    /// The capture file could not be written (e.g. a full disk); the capture was closed.
+    #[error("capture stopped: cannot write the capture file")]
+    Capture(#[source] std::io::Error),
     /// An emulator configuration no Flock has.
     #[error("invalid emulator configuration: {0}")]
     InvalidConfig(String),

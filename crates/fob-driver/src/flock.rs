@@ -607,16 +607,15 @@ impl<T: Transport> Flock<T> {
                     got: self.decoder.pending_bytes(),
                 });
             }
-            match self.read_data(&mut buf) {
-                Ok(0) => {
+            match self.read_data(&mut buf)? {
+                Some(0) => {
                     return Err(Error::UnexpectedResponse {
                         command,
                         got: Vec::new(),
                     });
                 }
-                Ok(n) => self.decode(Some(&buf[..n]), &mut errors),
-                Err(e) if is_timeout(&e) => {}
-                Err(e) => return Err(e.into()),
+                Some(n) => self.decode(Some(&buf[..n]), &mut errors),
+                None => {}
             }
         }
         Ok(self.queue.drain(..count).collect())
@@ -694,13 +693,12 @@ impl<T: Transport> Flock<T> {
                 break Ok(());
             }
             match self.read_data(&mut buf) {
-                Ok(0) => break Ok(()),
-                Ok(n) => {
+                Ok(Some(0) | None) => break Ok(()),
+                Ok(Some(n)) => {
                     self.decode(Some(&buf[..n]), &mut Vec::new());
                     kept.extend(self.queue.drain(..));
                 }
-                Err(e) if is_timeout(&e) => break Ok(()),
-                Err(e) => break Err(Error::from(e)),
+                Err(e) => break Err(e),
             }
         };
         self.port.set_read_timeout(Duration::from_millis(50))?;
@@ -743,18 +741,27 @@ impl<T: Transport> Flock<T> {
         }
     }
 
-    /// Read record bytes, teeing them into the capture.
-    fn read_data(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = self.port.read(buf)?;
+    /// Read record bytes, teeing them into the capture: `Ok(None)` when nothing came within
+    /// the read timeout, `Ok(Some(0))` at the end of a replayed stream. A capture that cannot
+    /// be written is dropped and reported as [`Error::Capture`] (a full disk is not a port
+    /// failure).
+    fn read_data(&mut self, buf: &mut [u8]) -> Result<Option<usize>> {
+        let n = match self.port.read(buf) {
+            Ok(n) => n,
+            Err(e) if is_timeout(&e) => return Ok(None),
+            Err(e) => return Err(e.into()),
+        };
         if let Some((c, _)) = self.capture.as_mut() {
             let t = self.port.now();
             if let Err(e) = c.chunk(&buf[..n], t) {
-                // A failing capture must not stop the measurement; drop it and say so.
                 self.capture = None;
-                return Err(std::io::Error::other(format!("capture stopped: {e}")));
+                return Err(match e {
+                    Error::Io(source) => Error::Capture(source),
+                    other => other,
+                });
             }
         }
-        Ok(n)
+        Ok(Some(n))
     }
 
     /// Decode one read's bytes (`None`: the end of input): records join the queue with
@@ -849,18 +856,18 @@ impl<T: Transport> Iterator for Stream<'_, T> {
                 }));
             }
             match f.read_data(&mut self.buf) {
-                Ok(0) => {
+                Ok(Some(0)) => {
                     // End of a replayed stream: decode what remains, then stop.
                     f.dead = true;
                     f.decode(None, &mut self.errors);
                 }
-                Ok(n) => f.decode(Some(&self.buf[..n]), &mut self.errors),
-                Err(e) if is_timeout(&e) => {}
+                Ok(Some(n)) => f.decode(Some(&self.buf[..n]), &mut self.errors),
+                Ok(None) => {}
                 Err(e) => {
                     f.dead = true;
                     f.streaming = false;
                     // Records already received come first, then this error.
-                    f.fatal = Some(Error::from(e));
+                    f.fatal = Some(e);
                 }
             }
         }

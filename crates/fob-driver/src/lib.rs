@@ -41,7 +41,7 @@
 //! use fob_driver::{Flock, Options, RecordFormat};
 //!
 //! # fn main() -> fob_driver::Result<()> {
-//! let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(3), Box::new(Counter)));
+//! let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(3), Box::new(Counter))?);
 //! let mut flock = Flock::new(port, Options::default());
 //! flock.identify()?;
 //! flock.auto_configure(3)?;

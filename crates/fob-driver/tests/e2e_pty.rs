@@ -9,7 +9,7 @@ use fob_driver::{Error, Flock, Options, RecordFormat, Serial, TimedRecord, Trans
 const RATE: f64 = 103.3;
 
 fn spawn(cfg: EmulatorConfig) -> PtyEmulator {
-    PtyEmulator::spawn(Emulator::new(cfg, Box::new(Counter))).expect("pty emulator")
+    PtyEmulator::spawn(Emulator::new(cfg, Box::new(Counter)).unwrap()).expect("pty emulator")
 }
 
 fn open(emu: &PtyEmulator) -> Flock<Serial> {

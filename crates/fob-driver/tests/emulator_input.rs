@@ -5,7 +5,7 @@
 //! addressing mode cannot reach, duplicated addresses, an undefined button byte).
 
 use fob_driver::Error;
-use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, PoseTable, PtyEmulator};
+use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, PoseTable};
 use nalgebra::{UnitQuaternion, Vector3};
 
 const GOOD: &str = "0 1 10 20 30 1 0 0 0\n";
@@ -100,14 +100,21 @@ fn configurations_no_flock_has_are_refused() {
     invalid(&c, "button byte 0x20");
 }
 
-#[cfg(unix)]
 #[test]
-fn an_emulator_on_a_pty_is_not_started_with_an_invalid_configuration() {
+fn an_emulator_is_not_made_with_an_invalid_configuration() {
     let mut c = EmulatorConfig::standalone();
     c.baud = 0;
-    match PtyEmulator::spawn(Emulator::new(c, Box::new(Counter))) {
-        Err(Error::InvalidConfig(what)) => assert!(what.contains("baud 0"), "{what}"),
-        Err(e) => panic!("expected InvalidConfig, got {e}"),
-        Ok(_) => panic!("started with baud 0"),
+    let mut rates = EmulatorConfig::standalone();
+    rates.options.measurement_rate_hz = f64::INFINITY;
+    for (config, what) in [
+        (c, "baud 0"),
+        (rates, "measurement rate inf Hz"),
+        (EmulatorConfig::flock(200), "address 15"),
+    ] {
+        match Emulator::new(config, Box::new(Counter)) {
+            Err(Error::InvalidConfig(msg)) => assert!(msg.contains(what), "{msg}"),
+            Err(e) => panic!("expected InvalidConfig, got {e}"),
+            Ok(_) => panic!("made an emulator with {what}"),
+        }
     }
 }

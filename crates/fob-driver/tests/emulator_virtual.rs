@@ -26,10 +26,7 @@ fn section_15_4_pose() -> Isometry3<f64> {
 }
 
 fn standalone_port(motion: impl fob_driver::emulator::MotionSource + 'static) -> VirtualPort {
-    VirtualPort::new(Emulator::new(
-        EmulatorConfig::standalone(),
-        Box::new(motion),
-    ))
+    VirtualPort::new(Emulator::new(EmulatorConfig::standalone(), Box::new(motion)).unwrap())
 }
 
 /// POINT reply bytes straight from the emulator for a format.
@@ -80,7 +77,7 @@ fn emulator_group_bytes_match_section_15_4() {
     let mut cfg = EmulatorConfig::flock(3);
     cfg.units.remove(0); // Birds 2 and 3 only … on the master's port at address 2
     cfg.units[0].transmitter = true;
-    let mut port = VirtualPort::new(Emulator::new(cfg, Box::new(motion)));
+    let mut port = VirtualPort::new(Emulator::new(cfg, Box::new(motion)).unwrap());
     // AUTO-CONFIG of units 1..=n needs unit 1; emulate units 2, 3 by configuring 3 units
     // would fail (error 19), so check the error and use a full flock below instead.
     port.write_all(&hex("50 32 03")).unwrap();
@@ -99,7 +96,7 @@ fn emulator_group_bytes_match_section_15_4() {
     });
     let mut cfg = EmulatorConfig::flock(3);
     cfg.units[0].sensor = false; // an ERC-like master without a sensor
-    let mut port = VirtualPort::new(Emulator::new(cfg, Box::new(motion)));
+    let mut port = VirtualPort::new(Emulator::new(cfg, Box::new(motion)).unwrap());
     port.write_all(&hex("50 32 03 F2 56 F3 56 50 23 01 42"))
         .unwrap();
     let mut out = vec![0u8; 14];
@@ -109,7 +106,8 @@ fn emulator_group_bytes_match_section_15_4() {
 
 #[test]
 fn driver_against_virtual_flock_group_stream() {
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(3), Box::new(Counter)));
+    let port =
+        VirtualPort::new(Emulator::new(EmulatorConfig::flock(3), Box::new(Counter)).unwrap());
     let mut f = Flock::new(port, Options::default());
     let info = f.identify().unwrap();
     assert_eq!(info.address, 1);
@@ -208,7 +206,8 @@ fn invalid_command_data_sets_error_6_and_the_next_command_works() {
 
 #[test]
 fn master_only_command_to_slave_sets_error_7() {
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
+    let port =
+        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)).unwrap());
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     f.auto_configure(2).unwrap();
@@ -218,7 +217,8 @@ fn master_only_command_to_slave_sets_error_7() {
 
 #[test]
 fn auto_config_of_missing_birds_is_device_error_19() {
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
+    let port =
+        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)).unwrap());
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     assert!(matches!(f.auto_configure(4), Err(Error::Device(e)) if e.code == 19));
@@ -282,10 +282,9 @@ fn scale_72_in_and_ert_144_in() {
     let p = f.point().unwrap()[0].record.position.unwrap();
     assert!((p.x - 1500.0).abs() < 0.3, "{p}");
 
-    let port = VirtualPort::new(Emulator::new(
-        EmulatorConfig::with_erc(2),
-        Box::new(Static(pose)),
-    ));
+    let port = VirtualPort::new(
+        Emulator::new(EmulatorConfig::with_erc(2), Box::new(Static(pose))).unwrap(),
+    );
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     f.auto_configure(3).unwrap();
@@ -303,7 +302,7 @@ fn noise_model_matches_manual_figures() {
     let mut cfg = EmulatorConfig::standalone();
     cfg.noise = NoiseModel::manual();
     cfg.seed = 7;
-    let port = VirtualPort::new(Emulator::new(cfg.clone(), Box::new(Static(pose))));
+    let port = VirtualPort::new(Emulator::new(cfg.clone(), Box::new(Static(pose))).unwrap());
     let mut f = Flock::new(port, Options::default());
     let xs: Vec<Vector3<f64>> = f
         .stream()
@@ -319,7 +318,7 @@ fn noise_model_matches_manual_figures() {
         "jitter {rms} mm vs {want} mm"
     );
     // Same seed, same numbers.
-    let port = VirtualPort::new(Emulator::new(cfg, Box::new(Static(pose))));
+    let port = VirtualPort::new(Emulator::new(cfg, Box::new(Static(pose))).unwrap());
     let mut g = Flock::new(port, Options::default());
     let first = g
         .stream()
@@ -375,7 +374,8 @@ fn reference_frame_angle_align_and_boresight() {
 #[test]
 fn every_examine_parameter_parses_from_the_emulator() {
     use fob_driver::Parameter;
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
+    let port =
+        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)).unwrap());
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     f.auto_configure(2).unwrap();
@@ -402,7 +402,7 @@ fn expanded_and_super_expanded_addressing_end_to_end() {
     for mode in [AddressingMode::Expanded, AddressingMode::SuperExpanded] {
         let mut cfg = EmulatorConfig::flock(3);
         cfg.mode = mode;
-        let port = VirtualPort::new(Emulator::new(cfg, Box::new(Counter)));
+        let port = VirtualPort::new(Emulator::new(cfg, Box::new(Counter)).unwrap());
         let mut f = Flock::new(port, Options::default());
         assert_eq!(f.identify().unwrap().mode, mode);
         let units = f.auto_configure(3).unwrap();

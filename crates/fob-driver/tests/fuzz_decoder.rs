@@ -171,7 +171,7 @@ fn run(cases: u32, long: bool) {
             prop::sample::select(vec![1u8, 3]),
         ),
         |(bytes, n)| {
-            let mut e = Emulator::new(EmulatorConfig::flock(n), Box::new(Counter));
+            let mut e = Emulator::new(EmulatorConfig::flock(n), Box::new(Counter)).unwrap();
             let mut out = Vec::new();
             for (k, chunk) in bytes.chunks(7).enumerate() {
                 let t = Duration::from_millis(3 * k as u64);

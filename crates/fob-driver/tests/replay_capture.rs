@@ -52,7 +52,7 @@ fn regenerate_committed_capture() {
     let mut cfg = EmulatorConfig::flock(3);
     cfg.noise = NoiseModel::manual();
     cfg.seed = 2002;
-    let port = VirtualPort::new(Emulator::new(cfg, Box::new(motion())));
+    let port = VirtualPort::new(Emulator::new(cfg, Box::new(motion())).unwrap());
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     f.auto_configure(3).unwrap();
@@ -186,7 +186,8 @@ fn flock_over_replay_yields_the_same_records() {
 #[test]
 fn live_capture_replays_to_what_was_received() {
     let bin = scratch("live");
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(motion())));
+    let port =
+        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(motion())).unwrap());
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     f.auto_configure(2).unwrap();

@@ -687,12 +687,14 @@ impl PyFlock {
 ///     ``t_s bird x_mm y_mm z_mm qw qx qy qz``).
 /// baudrate : int, optional
 ///     The emulated line rate, a DIP-switch rate (default 115200).
+/// rate : float, optional
+///     The measurement rate at power-up, 1 to 200 Hz (default the Bird's, about 103.3 Hz).
 ///
 /// Raises
 /// ------
 /// ValueError
-///     If an argument is out of range or a pose-table line is no pose (the error names
-///     the line).
+///     If an argument is out of range (also a rate of 0, NaN or infinity) or a pose-table
+///     line is no pose (the error names the line).
 ///
 /// Examples
 /// --------
@@ -710,13 +712,14 @@ pub(crate) struct PyEmulator {
 #[pymethods]
 impl PyEmulator {
     #[new]
-    #[pyo3(signature = (birds = 3, *, noise = "manual", seed = 1, motion = None, baudrate = 115_200))]
+    #[pyo3(signature = (birds = 3, *, noise = "manual", seed = 1, motion = None, baudrate = 115_200, rate = None))]
     fn new(
         birds: i128,
         noise: &str,
         seed: u64,
         motion: Option<std::path::PathBuf>,
         baudrate: i128,
+        rate: Option<f64>,
     ) -> PyResult<Self> {
         let birds = birds_arg(birds)?;
         let baudrate = baudrate_arg(baudrate)?;
@@ -736,6 +739,9 @@ impl PyEmulator {
         };
         config.seed = seed;
         config.baud = baudrate;
+        if let Some(hz) = rate {
+            config.options.measurement_rate_hz = hz;
+        }
         let source: Box<dyn fob_driver::emulator::MotionSource> = match motion {
             None => Box::new(Counter),
             Some(p) if p.as_os_str() == "counter" => Box::new(Counter),
@@ -743,7 +749,8 @@ impl PyEmulator {
                 driver_error(&e, &format!("cannot read the pose table {:?}", p.display()))
             })?),
         };
-        let emulator = PtyEmulator::spawn(Emulator::new(config, source))
+        let emulator = Emulator::new(config, source)
+            .and_then(PtyEmulator::spawn)
             .map_err(|e| driver_error(&e, "cannot start the emulator"))?;
         Ok(Self {
             path: emulator.path().to_owned(),

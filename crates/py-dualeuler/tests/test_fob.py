@@ -246,6 +246,10 @@ def test_flock_arguments_are_value_errors(kwargs: dict[str, Any], message: str) 
         ({"birds": 300}, r"birds must be 0 \(a standalone Bird\) to 14, got 300"),
         ({"birds": 15}, r"birds must be 0 \(a standalone Bird\) to 14, got 15"),
         ({"birds": -2}, r"birds must be 0 \(a standalone Bird\) to 14, got -2"),
+        ({"rate": float("inf")}, r"measurement rate inf Hz outside 1..=200 Hz"),
+        ({"rate": 1e300}, r"measurement rate 1\d{300} Hz outside 1..=200 Hz"),
+        ({"rate": 0}, r"measurement rate 0 Hz outside 1..=200 Hz"),
+        ({"rate": float("nan")}, r"measurement rate NaN Hz outside 1..=200 Hz"),
     ],
 )
 def test_emulator_arguments_are_value_errors(kwargs: dict[str, Any], message: str) -> None:

@@ -31,9 +31,44 @@ pub struct EmulateArgs {
     /// Noise seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Measurement rate at power-up, Hz (1 to 200; default the Bird's).
+    #[arg(long, value_parser = parse_rate)]
+    pub rate: Option<f64>,
     /// Stop after this many seconds (default: run until killed).
-    #[arg(long)]
-    pub seconds: Option<f64>,
+    #[arg(long, value_parser = parse_seconds)]
+    pub seconds: Option<Duration>,
+}
+
+/// `--rate`: a finite positive number of Hz (the emulator's configuration checks the range).
+fn parse_rate(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(hz) if hz.is_finite() && hz > 0.0 => Ok(hz),
+        _ => Err(format!("{text:?} is not a finite positive rate in Hz")),
+    }
+}
+
+/// `--seconds`: a finite, non-negative duration that fits a [`Duration`].
+fn parse_seconds(text: &str) -> Result<Duration, String> {
+    text.parse::<f64>()
+        .ok()
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+        .ok_or_else(|| format!("{text:?} is not a finite, non-negative number of seconds"))
+}
+
+/// The emulator of `config`: a configuration no Flock has is a bad argument (exit 2).
+pub(super) fn new_emulator(
+    config: EmulatorConfig,
+    motion: Box<dyn MotionSource>,
+) -> Result<Emulator, CliError> {
+    Emulator::new(config, motion).map_err(|e| match e {
+        fob_driver::Error::InvalidConfig(what) => {
+            CliError::Argument(format!("cannot emulate this Flock: {what}"))
+        }
+        source => CliError::Port {
+            path: "the emulator".into(),
+            source,
+        },
+    })
 }
 
 /// Arguments of `dualeuler record`.
@@ -45,8 +80,8 @@ pub struct RecordArgs {
     /// Capture file (`.bin`; the sidecar is written beside it).
     #[arg(long)]
     pub out: PathBuf,
-    /// Records to capture.
-    #[arg(long, default_value_t = 1000)]
+    /// Records to capture (at least 1).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     pub count: u64,
     /// Record format: position, angles, matrix, position-angles, position-matrix,
     /// quaternion, position-quaternion.
@@ -88,15 +123,19 @@ pub(super) fn run_emulate(args: &EmulateArgs) -> Result<(), CliError> {
     };
     config.noise = args.noise.model();
     config.seed = args.seed;
+    if let Some(hz) = args.rate {
+        config.options.measurement_rate_hz = hz;
+    }
+    let rate = config.options.measurement_rate_hz;
     let emulator =
-        PtyEmulator::spawn(Emulator::new(config, motion)).map_err(|source| CliError::Port {
+        PtyEmulator::spawn(new_emulator(config, motion)?).map_err(|source| CliError::Port {
             path: "a new pseudo-terminal".into(),
             source,
         })?;
     println!("{}", emulator.path());
     let _ = std::io::stdout().flush();
     eprintln!(
-        "emulating {} ({} motion); connect with: dualeuler record --port {}{}",
+        "emulating {} ({} motion, {rate} Hz); connect with: dualeuler record --port {}{}",
         if args.birds == 0 {
             "a standalone Bird".to_string()
         } else {
@@ -111,7 +150,7 @@ pub(super) fn run_emulate(args: &EmulateArgs) -> Result<(), CliError> {
         }
     );
     match args.seconds {
-        Some(s) => std::thread::sleep(Duration::from_secs_f64(s.max(0.0))),
+        Some(s) => std::thread::sleep(s),
         None => loop {
             std::thread::sleep(Duration::from_secs(3600));
         },
@@ -140,8 +179,9 @@ pub(super) fn run_record(args: &RecordArgs) -> Result<(), CliError> {
     if birds.len() > 1 {
         flock.set_group_mode(true).map_err(port)?;
     }
+    // a capture file that cannot be written is exit 6, whatever stage finds it
     let output = |source: fob_driver::Error| match source {
-        fob_driver::Error::Io(source) => CliError::Output {
+        fob_driver::Error::Io(source) | fob_driver::Error::Capture(source) => CliError::Output {
             path: args.out.clone(),
             source,
         },
@@ -182,13 +222,17 @@ pub(super) fn run_record(args: &RecordArgs) -> Result<(), CliError> {
         Err(e) => failure = Some(e),
     }
     bar.finish_and_clear();
-    if failure.is_none() {
-        flock.stop().map_err(port)?;
-    }
-    flock.finish_capture().map_err(output)?;
+    // close the capture before stopping: the records drained by the stop are not requested
+    let finished = flock.finish_capture();
     if let Some(e) = failure {
-        return Err(port(e));
+        // the port's own I/O errors stay port failures
+        return Err(match e {
+            e @ fob_driver::Error::Capture(_) => output(e),
+            other => port(other),
+        });
     }
+    finished.map_err(output)?;
+    flock.stop().map_err(port)?;
     eprintln!("captured {n} records to {}", args.out.display());
     Ok(())
 }

@@ -12,7 +12,7 @@ use dualeuler_studies::gimbal::{
     self, Acquisition, ErrorTable, Gimbal, GimbalError, GimbalMotion, Protocol, Reference, Step,
     StepResult, StepSelector,
 };
-use fob_driver::emulator::{Emulator, EmulatorConfig, PtyEmulator, VirtualPort};
+use fob_driver::emulator::{EmulatorConfig, PtyEmulator, VirtualPort};
 use fob_driver::{Flock, Options, Transport};
 
 use super::{CliError, Noise, open_port, progress_bar};
@@ -135,7 +135,7 @@ pub(super) fn run_gimbal(args: &GimbalArgs) -> Result<(), CliError> {
             config.noise = args.noise.model();
             config.seed = args.seed;
             config.baud = args.baud;
-            let emulator = Emulator::new(config, Box::new(motion));
+            let emulator = super::device::new_emulator(config, Box::new(motion))?;
             let noise = match args.noise {
                 Noise::Manual => format!("manual noise (MAN p.153), seed {}", args.seed),
                 Noise::None => "noise off".to_string(),

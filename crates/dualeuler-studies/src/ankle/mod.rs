@@ -501,7 +501,7 @@ pub fn record_study(
     config.noise = noise;
     config.seed = seed;
     config.baud = BAUD;
-    let port = VirtualPort::new(Emulator::new(config, Box::new(motion)));
+    let port = VirtualPort::new(Emulator::new(config, Box::new(motion))?);
     let mut flock = Flock::new(port, Options::default());
     flock.identify()?;
     flock.auto_configure(3)?;

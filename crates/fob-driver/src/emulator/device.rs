@@ -13,6 +13,7 @@ use super::motion::MotionSource;
 use super::noise::Rng;
 use super::unit::Unit;
 use crate::command::{Address, Change, Command, Decoded, Scale, word_to_angle};
+use crate::error::Result;
 use crate::record::EulerAngles;
 
 /// The sans-IO emulated flock.
@@ -61,11 +62,14 @@ impl std::fmt::Debug for Emulator {
 }
 
 impl Emulator {
-    /// A powered-up emulator (FLY, RTS released) at time zero. Check a configuration
-    /// that is not one of [`EmulatorConfig`]'s constructors with
-    /// [`EmulatorConfig::validate`] first ([`PtyEmulator::spawn`](super::PtyEmulator::spawn)
-    /// does).
-    pub fn new(config: EmulatorConfig, motion: Box<dyn MotionSource>) -> Emulator {
+    /// A powered-up emulator (FLY, RTS released) at time zero.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`](crate::Error::InvalidConfig) when
+    /// [`EmulatorConfig::validate`] refuses `config` (no such Flock, or a measurement rate
+    /// outside 1 to 200 Hz).
+    pub fn new(config: EmulatorConfig, motion: Box<dyn MotionSource>) -> Result<Emulator> {
+        config.validate()?;
         let mut e = Emulator {
             rng: Rng::seeded(config.seed),
             motion,
@@ -96,7 +100,7 @@ impl Emulator {
             config,
         };
         e.power_up(Duration::ZERO);
-        e
+        Ok(e)
     }
 
     /// The configuration.

@@ -20,12 +20,10 @@ pub struct PtyEmulator {
 }
 
 impl PtyEmulator {
-    /// Start the emulator on a new pty pair (unix); an emulator whose configuration
-    /// [`EmulatorConfig::validate`](super::EmulatorConfig::validate) refuses is not started.
+    /// Start the emulator on a new pty pair (unix).
     #[cfg(unix)]
     pub fn spawn(emulator: Emulator) -> Result<PtyEmulator> {
         use serialport::{SerialPort, TTYPort};
-        emulator.config().validate()?;
         let (mut master, slave) = TTYPort::pair()?;
         let path = slave
             .name()

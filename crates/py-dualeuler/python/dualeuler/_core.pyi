@@ -270,6 +270,7 @@ class Emulator:
         seed: int = 1,
         motion: str | os.PathLike[str] | None = None,
         baudrate: int = 115200,
+        rate: float | None = None,
     ) -> Emulator: ...
     @property
     def path(self) -> str: ...
