@@ -119,7 +119,8 @@ fn format_2_fixture_replays_to_the_independent_decoder_rows() {
 
 /// A two-Bird live capture on the virtual clock: the records as the driver received them.
 fn live_capture(bin: &Path, count: usize) -> Vec<TimedRecord> {
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
+    let port =
+        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)).unwrap());
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     f.auto_configure(2).unwrap();

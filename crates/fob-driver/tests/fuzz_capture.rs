@@ -35,7 +35,8 @@ fn fixture() -> &'static Fixture {
             std::env::temp_dir().join(format!("fob-driver-{}-fuzz-capture", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let bin = dir.join("capture.bin");
-        let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
+        let port =
+            VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)).unwrap());
         let mut f = Flock::new(port, Options::default());
         f.identify().unwrap();
         f.auto_configure(2).unwrap();

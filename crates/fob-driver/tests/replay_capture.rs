@@ -120,7 +120,8 @@ fn flock_over_replay_yields_the_same_records() {
 #[test]
 fn live_capture_replays_to_what_was_received() {
     let bin = scratch("live");
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(motion())));
+    let port =
+        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(motion())).unwrap());
     let mut f = Flock::new(port, Options::default());
     f.identify().unwrap();
     f.auto_configure(2).unwrap();
@@ -139,7 +140,10 @@ fn live_capture_replays_to_what_was_received() {
     let replayed = &out.records[..all.len()];
     for (x, y) in all.iter().zip(replayed) {
         assert!(x.time.abs_diff(y.time) <= Duration::from_nanos(43_403));
-        assert_eq!((x.record.bird, &x.record.raw), (y.record.bird, &y.record.raw));
+        assert_eq!(
+            (x.record.bird, &x.record.raw),
+            (y.record.bird, &y.record.raw)
+        );
     }
     // The layout is in the data file's own header.
     let file = std::fs::read(&bin).unwrap();
