@@ -301,24 +301,47 @@ pub fn pose_words(
     RawWords::new(&w[..n])
 }
 
-/// Most steps of Müller's iteration in [`nearest_rotation`]; words a Bird sends converge
-/// in a few, the cap bounds garbage.
+/// Most steps in [`nearest_rotation`]; words a Bird sends take two, the cap bounds garbage.
 const NEAREST_ROTATION_STEPS: usize = 64;
 
 /// Nearest rotation to a 14-bit quantised matrix: the `R` maximising `tr(Rᵀ m)`, the
 /// orthogonal polar factor of `m` (an all-zero matrix — saturated sensor, MAN p.79 —
 /// gives the identity).
 fn nearest_rotation(m: &Matrix3<f64>) -> UnitQuaternion<f64> {
-    // A direct (Shepperd-style) conversion as the starting guess, then Müller's iteration
-    // (Müller et al. 2016, "A robust method to extract the rotational part of
-    // deformations") until a step turns by less than one ulp of an angle of 1 rad. The
-    // conversion of a quantised (not exactly orthogonal) matrix is not of unit norm, and
-    // the iteration keeps the norm of its start: normalise it.
+    // A direct (Shepperd-style) conversion as the starting guess (normalised: that of a
+    // quantised, not exactly orthogonal, matrix is not of unit norm), then Newton's method
+    // on f(R) = tr(Rᵀ m) over R ← exp([ω]×) R. With B = m Rᵀ,
+    //   f ≈ f₀ + aᵀω − ½ ωᵀHω,  a = vee(B − Bᵀ) = Σ rᵢ × mᵢ,  H = tr(B) I − (B + Bᵀ)/2,
+    // so ω = H⁻¹a. Müller's step a / tr(B) (Müller et al. 2016, "A robust method to extract
+    // the rotational part of deformations") is this with H ≈ tr(B) I and removes only
+    // two thirds of the error a step (about 23 steps from 14-bit words to rounding);
+    // Newton squares it. Where H is not positive definite (far from the maximum:
+    // garbage words) Müller's step is taken. A Newton step below √ε leaves an error of
+    // the order of its square, i.e. rounding: the iteration stops there.
     let start = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*m));
-    let start = UnitQuaternion::try_new(start.into_inner(), 0.0)
+    let mut q = UnitQuaternion::try_new(start.into_inner(), 0.0)
         .filter(|q| q.coords.iter().all(|x| x.is_finite()))
         .unwrap_or_else(UnitQuaternion::identity);
-    let q = UnitQuaternion::from_matrix_eps(m, f64::EPSILON, NEAREST_ROTATION_STEPS, start);
+    for _ in 0..NEAREST_ROTATION_STEPS {
+        let b = m * q.to_rotation_matrix().matrix().transpose();
+        let a = Vector3::new(
+            b[(2, 1)] - b[(1, 2)],
+            b[(0, 2)] - b[(2, 0)],
+            b[(1, 0)] - b[(0, 1)],
+        );
+        let h = Matrix3::from_diagonal_element(b.trace()) - (b + b.transpose()) * 0.5;
+        let (omega, newton) = match h.cholesky() {
+            Some(h) => (h.solve(&a), true),
+            None => (a / (b.trace().abs() + f64::EPSILON), false),
+        };
+        if !omega.iter().all(|x| x.is_finite()) || omega.norm() == 0.0 {
+            break;
+        }
+        q = UnitQuaternion::from_scaled_axis(omega) * q;
+        if newton && omega.norm() <= f64::EPSILON.sqrt() {
+            break;
+        }
+    }
     UnitQuaternion::try_new(q.into_inner(), 0.0)
         .filter(|q| q.coords.iter().all(|x| x.is_finite()))
         .unwrap_or_else(UnitQuaternion::identity)
