@@ -126,14 +126,19 @@ fn closed_form(c: &mut Criterion) {
 }
 
 fn sqp(c: &mut Criterion) {
-    const N: usize = 64;
+    // About 2 % of these frames need clarabel at all (a QP step that leaves the trust
+    // region's box) and a few of those take a long descent; 64 frames held one to three of
+    // them, so the mean went from 0.7 (SplitMix64 draws) to 3.0 (xoshiro draws, one frame
+    // of 193) clarabel iterations a frame. 1024 frames give 0.9-1.2 for either generator
+    // and any seed tried (docs/performance.md).
+    const N: usize = 1024;
     let reference = marker_cluster();
     let current = markers(N, 0.5);
     let mut group = c.benchmark_group("sqp");
     group
         .throughput(Throughput::Elements(N as u64))
         .sample_size(10)
-        .measurement_time(Duration::from_secs(5));
+        .measurement_time(Duration::from_secs(10));
     for (name, escape) in [
         ("escape_never", Escape::Never),
         ("escape_always", Escape::Always),
