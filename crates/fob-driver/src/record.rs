@@ -334,11 +334,12 @@ fn nearest_rotation(m: &Matrix3<f64>) -> UnitQuaternion<f64> {
             Some(h) => (h.solve(&a), true),
             None => (a / (b.trace().abs() + f64::EPSILON), false),
         };
-        if !omega.iter().all(|x| x.is_finite()) || omega.norm() == 0.0 {
+        let turn = omega.norm();
+        if !turn.is_finite() || turn == 0.0 {
             break;
         }
         q = UnitQuaternion::from_scaled_axis(omega) * q;
-        if newton && omega.norm() <= f64::EPSILON.sqrt() {
+        if newton && turn <= f64::EPSILON.sqrt() {
             break;
         }
     }
