@@ -1,8 +1,9 @@
 //! One estimator of the dual transformation matrix from markers (conventions §7): the closed
 //! form (`closed-form`: the core's quaternion fit, unit or given weights) or the paper's
 //! estimator (`paper`: the SQP on `J` subject to (A.8), Section 2.2), with one per-frame
-//! status for both and one batch fit over frames — the core's `FitReference::fit_batch` for the
-//! closed form, one [`SqpSolver`] reused over the frames for the paper's.
+//! status for both and one batch fit over frames, handed over frame by frame or a chunk of
+//! frames at a time — the core's `FitReference::fit_batch` for the closed form, one
+//! [`SqpSolver`] reused over the frames for the paper's.
 
 use std::fmt;
 use std::str::FromStr;
@@ -12,8 +13,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::sqp::{SqpError, SqpOptions, SqpSolver, SqpStatus};
 
-/// Frames the closed form's batch fit takes at a time (stack buffers of this many frames).
-const CHUNK: usize = 256;
+/// Frames a [`FitChunk`] holds at the most (the closed form's batch fit takes this many at a
+/// time, into stack buffers).
+pub const CHUNK: usize = 256;
 
 /// Which estimator fits the markers, with its settings.
 ///
@@ -59,7 +61,7 @@ impl Estimator {
 
     /// Fits every frame of `markers` (frame-major, `reference.len()` markers a frame; NaN marks
     /// a missing marker) and hands each frame's fit to `sink(frame, fit)`, in frame order:
-    /// [`Self::fit_frames_with`] without weights or residuals.
+    /// [`Self::fit_frames_with`] without weights or residuals, frame by frame.
     ///
     /// # Errors
     /// The reference's errors (too few or collinear markers, [`FitError::LengthMismatch`] when
@@ -72,13 +74,17 @@ impl Estimator {
         mut sink: impl FnMut(usize, FrameFit),
     ) -> Result<(), FitError> {
         let closed = FitReference::new(reference, None, self.fit_options())?;
-        self.fit_each(&closed, reference, markers, None, &mut sink)
+        self.fit_each(&closed, reference, markers, None, &mut |chunk| {
+            chunk.for_each(&mut sink);
+        })
     }
 
     /// [`Self::fit_frames`] with the closed form's marker weights (`extras.weights`, one per
     /// reference marker: it minimises `Σ wᵢ ‖rᵢ − (R r0ᵢ + t)‖²`) and each frame's per-marker
     /// residuals `‖rᵢ − (R r0ᵢ + t)‖` written into `extras.residuals` (frame-major like
-    /// `markers`; NaN for missing markers and frames without a fit).
+    /// `markers`; NaN for missing markers and frames without a fit), handing the fits over a
+    /// chunk of consecutive frames at a time (at most [`CHUNK`]), in frame order: for callers
+    /// that write whole chunks at once.
     ///
     /// # Errors
     /// As [`Self::fit_frames`], the core's weight errors, [`FitError::LengthMismatch`] for a
@@ -89,12 +95,12 @@ impl Estimator {
         reference: &[Vector3<f64>],
         markers: &[Vector3<f64>],
         extras: FitExtras<'_>,
-        mut sink: impl FnMut(usize, FrameFit),
+        mut sink: impl FnMut(&FitChunk<'_>),
     ) -> Result<(), FramesError> {
+        let closed = FitReference::new(reference, extras.weights, self.fit_options())?;
         if matches!(self, Self::Paper(_)) && extras.weights.is_some() {
             return Err(FramesError::WeightedPaper);
         }
-        let closed = FitReference::new(reference, extras.weights, self.fit_options())?;
         if let Some(residuals) = &extras.residuals
             && residuals.len() != markers.len()
         {
@@ -115,7 +121,7 @@ impl Estimator {
         reference: &[Vector3<f64>],
         markers: &[Vector3<f64>],
         mut residuals: Option<&mut [f64]>,
-        sink: &mut impl FnMut(usize, FrameFit),
+        sink: &mut impl FnMut(&FitChunk<'_>),
     ) -> Result<(), FitError> {
         let m = reference.len();
         if !markers.len().is_multiple_of(m) {
@@ -125,18 +131,125 @@ impl Estimator {
                 got: markers.len(),
             });
         }
+        let mut chunk = ChunkBuffers::new();
         match self {
-            Self::ClosedForm(_) => fit_closed_form(closed, markers, residuals, sink),
+            Self::ClosedForm(_) => fit_closed_form(closed, markers, residuals, &mut chunk, sink),
             Self::Paper(options) => {
                 let mut solver = SqpSolver::new(*options);
-                for (n, frame) in markers.chunks_exact(m).enumerate() {
-                    let out = residuals.as_deref_mut().map(|r| &mut r[n * m..(n + 1) * m]);
-                    let fit = fit_paper(&mut solver, reference, frame, out)
-                        .map_err(|e| offset_error(e, n * m))?;
-                    sink(n, fit);
+                for (c, block) in markers.chunks(CHUNK * m).enumerate() {
+                    let first = c * CHUNK;
+                    for (i, frame) in block.chunks_exact(m).enumerate() {
+                        let n = first + i;
+                        let out = residuals.as_deref_mut().map(|r| &mut r[n * m..(n + 1) * m]);
+                        let fit = fit_paper(&mut solver, reference, frame, out)
+                            .map_err(|e| offset_error(e, n * m))?;
+                        chunk.put(i, &fit);
+                    }
+                    sink(&chunk.chunk(first, block.len() / m));
                 }
                 Ok(())
             }
+        }
+    }
+}
+
+/// The fits of the frames `first..first + len()` of one call (the numbers of a frame without
+/// a fit are NaN, as in [`FrameFit`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FitChunk<'a> {
+    /// The index of the chunk's first frame in the call.
+    pub first: usize,
+    /// The outcomes.
+    pub status: &'a [FitStatus],
+    /// `R` of each frame.
+    pub rotations: &'a [Matrix3<f64>],
+    /// `t` of each frame.
+    pub translations: &'a [Vector3<f64>],
+    /// The RMS residuals ([`FrameFit::rms`]).
+    pub rms: &'a [f64],
+    /// The paper's estimator: QP subproblems solved (0 for the closed form).
+    pub iterations: &'a [usize],
+    /// The paper's estimator: violation of (A.8) at the fit (0 for the closed form).
+    pub constraint_violation: &'a [f64],
+}
+
+impl FitChunk<'_> {
+    /// The number of frames.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.status.len()
+    }
+
+    /// Whether the chunk has no frames.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.status.is_empty()
+    }
+
+    /// The fit of the chunk's frame `i` (frame `first + i` of the call).
+    #[must_use]
+    pub fn frame(&self, i: usize) -> FrameFit {
+        FrameFit {
+            status: self.status[i],
+            rotation: self.rotations[i],
+            translation: self.translations[i],
+            rms: self.rms[i],
+            iterations: self.iterations[i],
+            constraint_violation: self.constraint_violation[i],
+        }
+    }
+
+    /// Hands each frame to `sink(frame, fit)`, in order.
+    fn for_each(&self, sink: &mut impl FnMut(usize, FrameFit)) {
+        for i in 0..self.len() {
+            sink(self.first + i, self.frame(i));
+        }
+    }
+}
+
+/// The storage of one [`FitChunk`], reused from chunk to chunk.
+struct ChunkBuffers {
+    status: [FitStatus; CHUNK],
+    rotations: [Matrix3<f64>; CHUNK],
+    translations: [Vector3<f64>; CHUNK],
+    rms: [f64; CHUNK],
+    iterations: [usize; CHUNK],
+    constraint_violation: [f64; CHUNK],
+}
+
+impl ChunkBuffers {
+    /// Buffers of valid frames with zeros (the closed form writes only its own outputs).
+    fn new() -> Self {
+        Self {
+            status: [FitStatus::Valid; CHUNK],
+            rotations: [Matrix3::zeros(); CHUNK],
+            translations: [Vector3::zeros(); CHUNK],
+            rms: [0.0; CHUNK],
+            iterations: [0; CHUNK],
+            constraint_violation: [0.0; CHUNK],
+        }
+    }
+
+    /// Stores `fit` as the chunk's frame `i`.
+    fn put(&mut self, i: usize, fit: &FrameFit) {
+        self.status[i] = fit.status;
+        self.rotations[i] = fit.rotation;
+        self.translations[i] = fit.translation;
+        self.rms[i] = fit.rms;
+        self.iterations[i] = fit.iterations;
+        self.constraint_violation[i] = fit.constraint_violation;
+    }
+
+    /// The first `k` frames, as frames `first..first + k` of the call.
+    fn chunk(&self, first: usize, k: usize) -> FitChunk<'_> {
+        FitChunk {
+            first,
+            status: &self.status[..k],
+            rotations: &self.rotations[..k],
+            translations: &self.translations[..k],
+            rms: &self.rms[..k],
+            iterations: &self.iterations[..k],
+            constraint_violation: &self.constraint_violation[..k],
         }
     }
 }
@@ -311,12 +424,10 @@ fn fit_closed_form(
     closed: &FitReference<'_, f64>,
     markers: &[Vector3<f64>],
     mut residuals: Option<&mut [f64]>,
-    sink: &mut impl FnMut(usize, FrameFit),
+    chunk: &mut ChunkBuffers,
+    sink: &mut impl FnMut(&FitChunk<'_>),
 ) -> Result<(), FitError> {
     let m = closed.markers();
-    let mut rotations = [Matrix3::zeros(); CHUNK];
-    let mut translations = [Vector3::zeros(); CHUNK];
-    let mut rms = [0.0; CHUNK];
     let mut status = [FrameStatus::Valid; CHUNK];
     for (c, block) in markers.chunks(CHUNK * m).enumerate() {
         let (k, first) = (block.len() / m, c * CHUNK * m);
@@ -324,9 +435,9 @@ fn fit_closed_form(
             .fit_batch(
                 block,
                 BatchOutput {
-                    rotations: &mut rotations[..k],
-                    translations: &mut translations[..k],
-                    rms: &mut rms[..k],
+                    rotations: &mut chunk.rotations[..k],
+                    translations: &mut chunk.translations[..k],
+                    rms: &mut chunk.rms[..k],
                     status: &mut status[..k],
                     residuals: residuals
                         .as_deref_mut()
@@ -334,19 +445,10 @@ fn fit_closed_form(
                 },
             )
             .map_err(|e| offset_error(e, first))?;
-        for i in 0..k {
-            sink(
-                c * CHUNK + i,
-                FrameFit {
-                    status: status[i].into(),
-                    rotation: rotations[i],
-                    translation: translations[i],
-                    rms: rms[i],
-                    iterations: 0,
-                    constraint_violation: 0.0,
-                },
-            );
+        for (to, from) in chunk.status.iter_mut().zip(&status[..k]) {
+            *to = (*from).into();
         }
+        sink(&chunk.chunk(c * CHUNK, k));
     }
     Ok(())
 }

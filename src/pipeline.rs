@@ -6,12 +6,9 @@
 use dualeuler_core::{
     BatchError, Continuity, DualEulerExtraction, ExtractOptions, FitError, Sequence, extract_each,
 };
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
-use crate::estimator::{Estimator, FitExtras, FrameFit, FramesError};
-
-/// Frames extracted at a time (the core's batch extraction runs over them).
-const CHUNK: usize = 256;
+use crate::estimator::{CHUNK, Estimator, FitChunk, FitExtras, FrameFit, FramesError};
 
 /// Why [`dual_euler_angles`] stopped.
 #[derive(Clone, Copy, PartialEq, Debug, thiserror::Error)]
@@ -73,7 +70,7 @@ pub fn dual_euler_angles(
     sequence: Sequence,
     estimator: &Estimator,
     options: &ExtractOptions<f64>,
-    sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
+    mut sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
 ) -> Result<(), PipelineError> {
     dual_euler_angles_with(
         reference,
@@ -82,12 +79,19 @@ pub fn dual_euler_angles(
         estimator,
         options,
         FitExtras::default(),
-        sink,
+        |fits, extractions| {
+            for (i, e) in extractions.iter().enumerate() {
+                sink(fits.first + i, &fits.frame(i), e.as_ref());
+            }
+        },
     )
 }
 
 /// [`dual_euler_angles`] with the fit's weights and per-marker residuals
-/// ([`Estimator::fit_frames_with`]).
+/// ([`Estimator::fit_frames_with`]), handing over a chunk of consecutive frames at a time, in
+/// frame order: `sink(fits, extractions)`, `extractions[i]` the extraction of frame
+/// `fits.first + i` (`None` where there is no fit), for callers that write whole chunks at
+/// once.
 ///
 /// # Errors
 /// As [`dual_euler_angles`], and [`PipelineError::WeightedPaper`] for weights with the paper's
@@ -99,7 +103,7 @@ pub fn dual_euler_angles_with(
     estimator: &Estimator,
     options: &ExtractOptions<f64>,
     extras: FitExtras<'_>,
-    mut sink: impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
+    mut sink: impl FnMut(&FitChunk<'_>, &[Option<DualEulerExtraction<f64>>]),
 ) -> Result<(), PipelineError> {
     let mut series = Series {
         sequence,
@@ -108,85 +112,73 @@ pub fn dual_euler_angles_with(
             ..*options
         },
         continuity: Continuity::new(options.continuous),
-        pending: Vec::with_capacity(CHUNK),
-        fitted: Vec::with_capacity(CHUNK),
-        rotations: Vec::with_capacity(CHUNK),
-        translations: Vec::with_capacity(CHUNK),
         extractions: Vec::with_capacity(CHUNK),
     };
     let mut failed = None;
-    estimator.fit_frames_with(reference, markers, extras, |n, fit| {
+    estimator.fit_frames_with(reference, markers, extras, |chunk| {
         if failed.is_none() {
-            series.pending.push((n, fit));
-            if series.pending.len() == CHUNK {
-                failed = series.flush(&mut sink).err();
+            match series.extract(chunk) {
+                Ok(extractions) => sink(chunk, extractions),
+                Err(error) => failed = Some(error),
             }
         }
     })?;
-    if let Some(error) = failed {
-        return Err(error.into());
-    }
-    Ok(series.flush(&mut sink)?)
+    failed.map_or(Ok(()), |error| Err(error.into()))
 }
 
-/// The frames fitted but not yet extracted, the extraction's state across them, and the
-/// buffers of one chunk's extraction (reused from chunk to chunk).
+/// The extraction's state across the chunks of a call, and the buffer of one chunk's
+/// extractions (reused from chunk to chunk).
 struct Series {
     sequence: Sequence,
     /// The options of each chunk's extraction (continuity is [`Self::continuity`]'s).
     options: ExtractOptions<f64>,
     continuity: Continuity<f64>,
-    pending: Vec<(usize, FrameFit)>,
-    /// The indices into `pending` of the frames with a fit, and their motions and extractions.
-    fitted: Vec<usize>,
-    rotations: Vec<Matrix3<f64>>,
-    translations: Vec<Vector3<f64>>,
-    extractions: Vec<DualEulerExtraction<f64>>,
+    extractions: Vec<Option<DualEulerExtraction<f64>>>,
 }
 
 impl Series {
-    /// Extracts the pending frames with a fit and hands every pending frame to `sink`.
-    fn flush(
+    /// The extractions of the chunk's frames (`None` without a fit): the core's
+    /// `extract_each` over each run of frames with a fit, straight from the chunk's motions.
+    fn extract(
         &mut self,
-        sink: &mut impl FnMut(usize, &FrameFit, Option<&DualEulerExtraction<f64>>),
-    ) -> Result<(), BatchError> {
+        chunk: &FitChunk<'_>,
+    ) -> Result<&[Option<DualEulerExtraction<f64>>], BatchError> {
         let Self {
             sequence,
             options,
             continuity,
-            pending,
-            fitted,
-            rotations,
-            translations,
             extractions,
         } = self;
-        fitted.clear();
-        rotations.clear();
-        translations.clear();
         extractions.clear();
-        for (i, (_, fit)) in pending.iter().enumerate() {
-            if fit.status.has_fit() {
-                fitted.push(i);
-                rotations.push(fit.rotation);
-                translations.push(fit.translation);
+        let k = chunk.len();
+        let mut start = 0;
+        while start < k {
+            if !chunk.status[start].has_fit() {
+                extractions.push(None);
+                start += 1;
+                continue;
             }
+            let end = chunk.status[start..]
+                .iter()
+                .position(|s| !s.has_fit())
+                .map_or(k, |p| start + p);
+            let run = start..end;
+            extract_each(
+                *sequence,
+                &chunk.rotations[run.clone()],
+                &chunk.translations[run],
+                options,
+                |_, e| extractions.push(Some(continuity.next(e))),
+            )
+            .map_err(|error| match error {
+                BatchError::Frame { index, error } => BatchError::Frame {
+                    index: chunk.first + start + index,
+                    error,
+                },
+                other @ BatchError::LengthMismatch { .. } => other,
+            })?;
+            start = end;
         }
-        extract_each(*sequence, rotations, translations, options, |_, e| {
-            extractions.push(continuity.next(e));
-        })
-        .map_err(|error| match error {
-            BatchError::Frame { index, error } => BatchError::Frame {
-                index: pending[fitted[index]].0,
-                error,
-            },
-            other @ BatchError::LengthMismatch { .. } => other,
-        })?;
-        let mut extracted = fitted.iter().zip(extractions.iter()).peekable();
-        for (i, (n, fit)) in pending.iter().enumerate() {
-            let e = extracted.next_if(|(j, _)| **j == i).map(|(_, e)| e);
-            sink(*n, fit, e);
-        }
-        pending.clear();
-        Ok(())
+        Ok(extractions)
     }
 }

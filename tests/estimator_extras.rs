@@ -2,7 +2,7 @@
 //! [`dual_euler_angles_with`]) against independent oracles: the residuals recomputed from the
 //! returned motion, and integer weights against the unweighted fit of duplicated markers.
 
-use dualeuler::estimator::{Estimator, FitExtras, FrameFit, FramesError};
+use dualeuler::estimator::{CHUNK, Estimator, FitExtras, FrameFit, FramesError};
 use dualeuler::pipeline::{PipelineError, dual_euler_angles_with};
 use dualeuler_core::{ExtractOptions, FitError, FitInput, Sequence};
 use nalgebra::Vector3;
@@ -55,9 +55,10 @@ fn fit_with(
                 weights,
                 residuals: Some(&mut residuals),
             },
-            |n, fit| {
-                assert_eq!(n, fits.len());
-                fits.push(fit);
+            |chunk| {
+                assert_eq!(chunk.first, fits.len());
+                assert!(!chunk.is_empty() && chunk.len() <= CHUNK);
+                fits.extend((0..chunk.len()).map(|i| chunk.frame(i)));
             },
         )
         .unwrap();
@@ -140,7 +141,7 @@ fn bad_extras_are_typed_errors() {
         residuals: None,
     };
     assert_eq!(
-        paper.fit_frames_with(&reference, &markers, weighted(), |_, _| ()),
+        paper.fit_frames_with(&reference, &markers, weighted(), |_| ()),
         Err(FramesError::WeightedPaper)
     );
     let options = ExtractOptions::default();
@@ -152,7 +153,7 @@ fn bad_extras_are_typed_errors() {
             &paper,
             &options,
             extras,
-            |_, _, _| (),
+            |_, _| (),
         )
     };
     assert_eq!(pipeline(weighted()), Err(PipelineError::WeightedPaper));
@@ -164,7 +165,7 @@ fn bad_extras_are_typed_errors() {
             weights: None,
             residuals: Some(&mut short),
         },
-        |_, _| (),
+        |_| (),
     );
     assert_eq!(
         result,
@@ -182,7 +183,7 @@ fn bad_extras_are_typed_errors() {
                 weights: Some(&[-1.0, 1.0, 1.0, 1.0]),
                 residuals: None,
             },
-            |_, _| ()
+            |_| ()
         ),
         Err(FramesError::Fit(FitError::NegativeWeight { index: 0 }))
     ));
@@ -227,13 +228,17 @@ fn pipeline_passes_weights_and_residuals() {
             weights: Some(&weights),
             residuals: Some(&mut residuals),
         },
-        |n, fit, extraction| {
-            assert_eq!(fit.status, fits[n].status);
-            if fit.status.has_fit() {
-                assert_eq!(fit, &fits[n]);
+        |chunk, extractions| {
+            assert_eq!((chunk.first, extractions.len()), (seen, chunk.len()));
+            for (i, extraction) in extractions.iter().enumerate() {
+                let (fit, n) = (chunk.frame(i), chunk.first + i);
+                assert_eq!(fit.status, fits[n].status);
+                if fit.status.has_fit() {
+                    assert_eq!(fit, fits[n]);
+                }
+                assert_eq!(extraction.is_some(), fit.status.has_fit());
+                seen += 1;
             }
-            assert_eq!(extraction.is_some(), fit.status.has_fit());
-            seen += 1;
         },
     )
     .unwrap();

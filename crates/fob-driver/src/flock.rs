@@ -299,10 +299,7 @@ impl<T: Transport> Flock<T> {
 
     /// CHANGE VALUE on `unit` (no reply, MAN p.111).
     pub fn change(&mut self, unit: u8, change: Change) -> Result<()> {
-        if self.streaming {
-            self.stop()?;
-        }
-        self.send(unit, Command::Change(change))
+        self.send_stopped(unit, Command::Change(change))
     }
 
     /// Read the error register of `unit` (EXAMINE 10, which clears it, MAN p.119):
@@ -466,63 +463,35 @@ impl<T: Transport> Flock<T> {
 
     /// Select the record format of `bird` (a format command also stops STREAM, MAN p.101).
     pub fn set_format(&mut self, bird: u8, format: RecordFormat) -> Result<()> {
-        self.bird_mut(bird)?;
-        if self.streaming {
-            self.stop()?;
-        }
-        self.send(bird, Command::SetFormat(format))?;
-        self.bird_mut(bird)?.format = format;
-        self.relayout();
-        Ok(())
+        self.reconfigure(bird, Command::SetFormat(format), |b| b.format = format)
     }
 
     /// Hemisphere of `bird` (`L`, MAN p.76).
     pub fn set_hemisphere(&mut self, bird: u8, h: Hemisphere) -> Result<()> {
         self.bird_mut(bird)?;
-        if self.streaming {
-            self.stop()?;
-        }
-        self.send(bird, Command::Hemisphere(h))
+        self.send_stopped(bird, Command::Hemisphere(h))
     }
 
     /// Position scale of `bird`: 36 or 72 in (parameter 3). 144 in cannot be set; it
     /// comes with an ERT (MAN p.114).
     pub fn set_scale(&mut self, bird: u8, scale: Scale) -> Result<()> {
-        self.bird_mut(bird)?;
-        self.change(bird, Change::PositionScaling(scale))?;
-        self.bird_mut(bird)?.scale = self.options.scale_override.unwrap_or(scale);
-        self.relayout();
-        Ok(())
+        let decoded = self.options.scale_override.unwrap_or(scale);
+        let command = Command::Change(Change::PositionScaling(scale));
+        self.reconfigure(bird, command, |b| b.scale = decoded)
     }
 
     /// BUTTON MODE of `bird`: append the button byte to every record (MAN p.71).
     pub fn set_button_mode(&mut self, bird: u8, on: bool) -> Result<()> {
-        self.bird_mut(bird)?;
-        if self.streaming {
-            self.stop()?;
-        }
-        self.send(bird, Command::ButtonMode(on))?;
-        self.bird_mut(bird)?.button = on;
-        self.relayout();
-        Ok(())
+        self.reconfigure(bird, Command::ButtonMode(on), |b| b.button = on)
     }
 
     /// METAL on/off for `bird` (`s 1 0` / `s 0 0`, fw ≥ 3.83, MAN p.81).
     pub fn set_metal(&mut self, bird: u8, on: bool) -> Result<()> {
-        self.bird_mut(bird)?;
-        if self.streaming {
-            self.stop()?;
-        }
-        self.send(
-            bird,
-            Command::Metal {
-                flag: u8::from(on),
-                data: 0,
-            },
-        )?;
-        self.bird_mut(bird)?.metal = on;
-        self.relayout();
-        Ok(())
+        let command = Command::Metal {
+            flag: u8::from(on),
+            data: 0,
+        };
+        self.reconfigure(bird, command, |b| b.metal = on)
     }
 
     /// ANGLE ALIGN2 (`q`, fw ≥ 3.63): remove the sensor's mounting misalignment
@@ -550,6 +519,7 @@ impl<T: Transport> Flock<T> {
         self.send_stopped(bird, Command::BoresightRemove)
     }
 
+    /// Sends `command` to `unit`, streaming stopped first.
     fn send_stopped(&mut self, unit: u8, command: Command) -> Result<()> {
         if self.streaming {
             self.stop()?;
@@ -557,12 +527,24 @@ impl<T: Transport> Flock<T> {
         self.send(unit, command)
     }
 
+    /// Sends `command` to sensor `bird` (streaming stopped first), then applies `update` to
+    /// its record layout: the commands that change what its records look like.
+    fn reconfigure(
+        &mut self,
+        bird: u8,
+        command: Command,
+        update: impl FnOnce(&mut BirdLayout),
+    ) -> Result<()> {
+        self.bird_mut(bird)?;
+        self.send_stopped(bird, command)?;
+        update(self.bird_mut(bird)?);
+        self.relayout();
+        Ok(())
+    }
+
     /// Stream report-rate divisor (`Q R S T`, to the master, MAN p.97).
     pub fn set_report_rate(&mut self, rate: ReportRate) -> Result<()> {
-        if self.streaming {
-            self.stop()?;
-        }
-        self.send(PORT_UNIT, Command::ReportRate(rate))
+        self.send_stopped(PORT_UNIT, Command::ReportRate(rate))
     }
 
     /// Measurement rate in Hz (parameter 7, fw ≥ 3.63, MAN p.117).
@@ -585,10 +567,7 @@ impl<T: Transport> Flock<T> {
 
     /// SLEEP (`G`, master or standalone, MAN p.101).
     pub fn sleep(&mut self) -> Result<()> {
-        if self.streaming {
-            self.stop()?;
-        }
-        self.send(PORT_UNIT, Command::Sleep)
+        self.send_stopped(PORT_UNIT, Command::Sleep)
     }
 
     /// Read records until `count` are queued or the deadline passes.

@@ -3,23 +3,14 @@
 //! decodes to the same commands, and invalid bytes give typed errors spanning the right
 //! number of bytes. The manual's own bytes are in `golden_manual.rs`.
 
+mod support;
+
 use fob_driver::command::{Change, Decoded, ReportRate};
 use fob_driver::error::CommandErrorKind;
 use fob_driver::{
     Address, AddressingMode, Command, CommandError, Hemisphere, Parameter, RecordFormat, Scale,
 };
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed};
-
-/// Fixed seed, no persistence: the same cases on every run.
-fn config() -> Config {
-    Config {
-        cases: 500,
-        rng_seed: RngSeed::Fixed(0x00F0_B0DE),
-        failure_persistence: None,
-        ..Config::default()
-    }
-}
 
 fn hemisphere() -> impl Strategy<Value = Hemisphere> {
     prop::sample::select(Hemisphere::ALL.to_vec())
@@ -132,7 +123,7 @@ fn drain(
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(support::fixed_cases(500, 0x00F0_B0DE))]
 
     /// decode(encode(c)) == c, taking exactly the encoded bytes; every shorter prefix of the
     /// bytes asks for more.

@@ -3,6 +3,8 @@
 //! sufficient: only the golden, scripted and replay tests tie both sides to a real Bird.
 #![cfg(unix)]
 
+mod support;
+
 use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, PtyEmulator, counter_index};
 use fob_driver::{Error, Flock, Options, RecordFormat, Serial, TimedRecord, Transport};
 
@@ -45,12 +47,8 @@ fn standalone_every_format_over_pty() {
     assert_eq!((info.address, info.revision), (0, (3, 83)));
     for format in RecordFormat::ALL {
         f.set_format(0, format).unwrap();
-        let recs: Vec<TimedRecord> = f
-            .stream()
-            .unwrap()
-            .take(40)
-            .collect::<Result<_, _>>()
-            .unwrap_or_else(|e| panic!("{format:?}: {e}"));
+        let recs =
+            support::stream_records(&mut f, 40).unwrap_or_else(|e| panic!("{format:?}: {e}"));
         f.stop().unwrap();
         assert!(recs.iter().all(|r| r.record.format == format));
         let refs: Vec<&TimedRecord> = recs.iter().collect();
@@ -66,12 +64,7 @@ fn standalone_rate_over_500_records() {
     let emu = spawn(EmulatorConfig::standalone());
     let mut f = open(&emu);
     f.identify().unwrap();
-    let recs: Vec<TimedRecord> = f
-        .stream()
-        .unwrap()
-        .take(520)
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let recs = support::stream_records(&mut f, 520).unwrap();
     f.stop().unwrap();
     let refs: Vec<&TimedRecord> = recs.iter().collect();
     assert_consecutive(&refs, "standalone");
@@ -92,12 +85,7 @@ fn three_bird_group_mode_over_pty() {
     f.set_format(2, RecordFormat::PositionMatrix).unwrap();
     f.set_format(3, RecordFormat::PositionQuaternion).unwrap();
     f.set_group_mode(true).unwrap();
-    let recs: Vec<TimedRecord> = f
-        .stream()
-        .unwrap()
-        .take(3 * 510)
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let recs = support::stream_records(&mut f, 3 * 510).unwrap();
     f.stop().unwrap();
     for bird in 1..=3 {
         let mine: Vec<&TimedRecord> = recs.iter().filter(|r| r.record.bird == bird).collect();

@@ -32,6 +32,14 @@ fn standalone_port(motion: impl fob_driver::emulator::MotionSource + 'static) ->
     ))
 }
 
+/// A driver on an emulated flock of two Birds (a counter's motion), after IDENTIFY.
+fn identified_flock_of_two() -> Flock<VirtualPort> {
+    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
+    let mut f = Flock::new(port, Options::default());
+    f.identify().unwrap();
+    f
+}
+
 /// POINT reply bytes straight from the emulator for a format.
 fn point_bytes(port: &mut VirtualPort, format: RecordFormat) -> Vec<u8> {
     use std::io::{Read, Write};
@@ -120,12 +128,7 @@ fn driver_against_virtual_flock_group_stream() {
     f.set_format(3, RecordFormat::Quaternion).unwrap();
     f.set_button_mode(2, true).unwrap();
     f.set_group_mode(true).unwrap();
-    let recs: Vec<_> = f
-        .stream()
-        .unwrap()
-        .take(900)
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let recs = support::stream_records(&mut f, 900).unwrap();
     let tail = f.stop().unwrap();
     assert!(tail.len() < 10);
     for bird in 1..=3u8 {
@@ -208,9 +211,7 @@ fn invalid_command_data_sets_error_6_and_the_next_command_works() {
 
 #[test]
 fn master_only_command_to_slave_sets_error_7() {
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
-    let mut f = Flock::new(port, Options::default());
-    f.identify().unwrap();
+    let mut f = identified_flock_of_two();
     f.auto_configure(2).unwrap();
     f.send(2, fob_driver::Command::Stream).unwrap();
     assert!(matches!(f.check_error(2), Err(Error::Device(e)) if e.code == 7));
@@ -218,9 +219,7 @@ fn master_only_command_to_slave_sets_error_7() {
 
 #[test]
 fn auto_config_of_missing_birds_is_device_error_19() {
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
-    let mut f = Flock::new(port, Options::default());
-    f.identify().unwrap();
+    let mut f = identified_flock_of_two();
     assert!(matches!(f.auto_configure(4), Err(Error::Device(e)) if e.code == 19));
 }
 
@@ -375,9 +374,7 @@ fn reference_frame_angle_align_and_boresight() {
 #[test]
 fn every_examine_parameter_parses_from_the_emulator() {
     use fob_driver::Parameter;
-    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)));
-    let mut f = Flock::new(port, Options::default());
-    f.identify().unwrap();
+    let mut f = identified_flock_of_two();
     f.auto_configure(2).unwrap();
     for p in Parameter::ALL {
         for unit in [0, 2] {

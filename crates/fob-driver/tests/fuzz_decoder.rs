@@ -53,19 +53,11 @@ fn accounted(layout: Layout, bytes: &[u8], chunks: &[usize]) -> Result<(), TestC
             .unwrap_or(0) as u64
     };
     let mut in_records = 0u64;
-    let mut rest = bytes;
-    let mut sizes = chunks.iter().cycle();
-    while !rest.is_empty() {
-        let n = (*sizes.next().unwrap_or(&1)).clamp(1, rest.len());
-        let (now, later) = rest.split_at(n);
-        rest = later;
-        for r in d.push(now).flatten() {
+    support::push_chunked(&mut d, bytes, chunks, |item| {
+        if let Ok(r) = item {
             in_records += len_of(&r);
         }
-    }
-    for r in d.finish().flatten() {
-        in_records += len_of(&r);
-    }
+    });
     let s = d.stats();
     prop_assert_eq!(s.bytes_in, bytes.len() as u64);
     prop_assert_eq!(

@@ -314,18 +314,17 @@ fn error_code_meanings_man_p135() {
     }
 }
 
+/// The EXAMINE reply of `parameter` in `bytes`, parsed with the default options.
+fn parse_default(parameter: Parameter, bytes: &[u8], mode: AddressingMode) -> Reply {
+    Reply::parse(parameter, bytes, mode, &Options::default()).expect("a reply the manual defines")
+}
+
 #[test]
 fn flock_status_capture_szg() {
     // §15.2: EXAMINE 36 on bird/ERC/bird/bird returned e0 d1 e0 a0 00 … (14 bytes).
     let mut b = hex("e0 d1 e0 a0");
     b.resize(14, 0);
-    let r = Reply::parse(
-        Parameter::FlockStatus,
-        &b,
-        AddressingMode::Normal,
-        &Options::default(),
-    )
-    .unwrap();
+    let r = parse_default(Parameter::FlockStatus, &b, AddressingMode::Normal);
     let Reply::FlockStatus(units) = r else {
         panic!("not flock status")
     };
@@ -339,23 +338,19 @@ fn flock_status_capture_szg() {
 #[test]
 fn auto_config_reply_layout_man_p131() {
     // Mode 1, devices 1..3 running (bits 1..3), no dependents.
-    let r = Reply::parse(
+    let r = parse_default(
         Parameter::AutoConfig,
         &hex("01 0E 00 00 00"),
         AddressingMode::Normal,
-        &Options::default(),
-    )
-    .unwrap();
+    );
     let Reply::AutoConfig(a) = r else { panic!() };
     assert_eq!(a.mode, 1);
     assert!(a.is_running(1) && a.is_running(3) && !a.is_running(4) && !a.is_running(0));
-    let r = Reply::parse(
+    let r = parse_default(
         Parameter::AutoConfig,
         &hex("01 00 80 00 00 03 00"),
         AddressingMode::Expanded,
-        &Options::default(),
-    )
-    .unwrap();
+    );
     let Reply::AutoConfig(a) = r else { panic!() };
     assert!(a.is_running(15) && a.is_running(16) && !a.is_running(17));
 }

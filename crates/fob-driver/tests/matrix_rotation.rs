@@ -5,11 +5,13 @@
 //! (14-bit quantised rotations) and for words further from orthogonal (line noise of up
 //! to ±256 LSB on each word).
 
+mod support;
+
 use fob_driver::record::pose_words;
 use fob_driver::{Options, Record, RecordFormat, Scale};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed, TestRunner};
+use proptest::test_runner::TestRunner;
 
 /// The rotation nearest `m` in the Frobenius norm.
 fn svd_projection(m: &Matrix3<f64>) -> Matrix3<f64> {
@@ -47,15 +49,6 @@ fn check(words: &[i16]) -> std::result::Result<(), TestCaseError> {
     Ok(())
 }
 
-fn config() -> Config {
-    Config {
-        cases: 2000,
-        rng_seed: RngSeed::Fixed(0x0A71_3A7C),
-        failure_persistence: None,
-        ..Config::default()
-    }
-}
-
 fn axis_angle() -> impl Strategy<Value = ([f64; 3], f64)> {
     (
         prop::array::uniform3(-1.0f64..1.0)
@@ -66,7 +59,7 @@ fn axis_angle() -> impl Strategy<Value = ([f64; 3], f64)> {
 
 #[test]
 fn quantised_rotations_give_the_nearest_rotation() {
-    TestRunner::new(config())
+    TestRunner::new(support::fixed_cases(2000, 0x0A71_3A7C))
         .run(&axis_angle(), |(axis, angle)| {
             check(&matrix_words(axis, angle))
         })
@@ -75,7 +68,7 @@ fn quantised_rotations_give_the_nearest_rotation() {
 
 #[test]
 fn noisy_words_give_the_nearest_rotation() {
-    TestRunner::new(config())
+    TestRunner::new(support::fixed_cases(2000, 0x0A71_3A7C))
         .run(
             &(axis_angle(), prop::array::uniform9(-64i16..=64)),
             |((axis, angle), noise)| {

@@ -25,21 +25,33 @@ where
     }
 }
 
-#[test]
-fn record_formats_are_kebab_case() {
-    // The names of the capture sidecars (`capture.rs`) and the manual's format names.
-    check(
-        RecordFormat::NAMES,
-        &[
-            "position",
-            "angles",
-            "matrix",
-            "position-angles",
-            "position-matrix",
-            "quaternion",
-            "position-quaternion",
-        ],
+/// The record format names of the Python package's stubs (`_Format` in `_core.pyi`): the
+/// spelling the wheel's users are promised, read from that one table.
+fn python_format_names() -> Vec<String> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../py-dualeuler/python/dualeuler/_core.pyi"
     );
+    let stubs = std::fs::read_to_string(path).expect("the Python stubs");
+    let (_, rest) = stubs
+        .split_once("_Format = Literal[")
+        .expect("_Format in the stubs");
+    let (names, _) = rest.split_once(']').expect("the end of _Format");
+    names
+        .split(',')
+        .map(|name| name.trim().trim_matches('"'))
+        .filter(|name| !name.is_empty())
+        .map(str::to_owned)
+        .collect()
+}
+
+#[test]
+fn record_formats_are_kebab_case_and_spelled_as_in_python() {
+    // The names of the capture sidecars (`capture.rs`), the manual's format names and the
+    // Python stubs' `_Format`.
+    let python = python_format_names();
+    let expected: Vec<&str> = python.iter().map(String::as_str).collect();
+    check(RecordFormat::NAMES, &expected);
     assert_eq!(RecordFormat::NAMES.len(), RecordFormat::ALL.len());
 }
 

@@ -73,15 +73,11 @@ fn stream(layout: &Layout, cycles: usize, seed: &[u16]) -> Vec<(Vec<u8>, Key)> {
 fn decode_chunked(layout: Layout, bytes: &[u8], chunks: &[usize]) -> (Vec<Key>, Decoder) {
     let mut d = Decoder::new(layout, Options::default());
     let mut keys = Vec::new();
-    let mut rest = bytes;
-    let mut sizes = chunks.iter().cycle();
-    while !rest.is_empty() {
-        let n = (*sizes.next().unwrap_or(&1)).clamp(1, rest.len());
-        let (now, later) = rest.split_at(n);
-        rest = later;
-        keys.extend(d.push(now).filter_map(|r| r.ok()).map(|r| key(&r)));
-    }
-    keys.extend(d.finish().filter_map(|r| r.ok()).map(|r| key(&r)));
+    support::push_chunked(&mut d, bytes, chunks, |item| {
+        if let Ok(r) = item {
+            keys.push(key(&r));
+        }
+    });
     (keys, d)
 }
 

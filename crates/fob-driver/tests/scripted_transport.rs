@@ -27,6 +27,25 @@ fn bytes_step(expect: &str, reply: Vec<u8>) -> Step {
     }
 }
 
+/// The conversation of a successful `auto_configure(status.len())`, then `more`: CHANGE VALUE
+/// 50 with the unit count, EXAMINE 36 answered with `status` (one byte per FBB address, padded
+/// to the 14 of the normal addressing mode), EXAMINE 10 answered "no error" (MAN p.131–134).
+fn auto_config_then(status: &[u8], more: impl IntoIterator<Item = Step>) -> Script {
+    let mut flock_status = status.to_vec();
+    flock_status.resize(14, 0);
+    let units = u8::try_from(status.len()).expect("a unit count");
+    let mut steps = vec![
+        Step {
+            expect: vec![0x50, 0x32, units],
+            reply: Vec::new(),
+        },
+        bytes_step("4F 24", flock_status),
+        step("4F 0A", "00"),
+    ];
+    steps.extend(more);
+    Script::new(steps)
+}
+
 #[test]
 fn identify_standalone() {
     let script = Script::new(vec![
@@ -51,8 +70,6 @@ fn identify_standalone() {
 
 #[test]
 fn flock_auto_config_group_stream_three_birds() {
-    let mut flock_status = vec![0xE1, 0xE0, 0xE0];
-    flock_status.resize(14, 0);
     let w1 = [100, -200, 300, 0x7FFC, 0, 0, 0];
     let w2 = [400, 500, -600, 0, 0x7FFC, 0, 0];
     let w3 = [-4, 8, 12, 0, 0, 0x7FFC, 0];
@@ -61,19 +78,19 @@ fn flock_auto_config_group_stream_three_birds() {
     cycle.extend(pq_record(&w2, 2));
     cycle.extend(pq_record(&w3, 3));
     let two_cycles = [cycle.clone(), cycle.clone()].concat();
-    let script = Script::new(vec![
-        step("50 32 03", ""),
-        bytes_step("4F 24", flock_status),
-        step("4F 0A", "00"),
-        step("F1 5D", ""),
-        step("F2 5D", ""),
-        step("F3 5D", ""),
-        step("F1 4C 0C 00", ""), // lower hemisphere (MAN p.76)
-        step("50 23 01", ""),
-        step("51", ""),
-        bytes_step("40", two_cycles),
-        step("42", ""),
-    ]);
+    let script = auto_config_then(
+        &[0xE1, 0xE0, 0xE0],
+        [
+            step("F1 5D", ""),
+            step("F2 5D", ""),
+            step("F3 5D", ""),
+            step("F1 4C 0C 00", ""), // lower hemisphere (MAN p.76)
+            step("50 23 01", ""),
+            step("51", ""),
+            bytes_step("40", two_cycles),
+            step("42", ""),
+        ],
+    );
     let mut f = Flock::new(script, Options::default());
     let units = f.auto_configure(3).expect("auto-config");
     assert!(units[0].accessible() && units[0].running() && units[0].has_sensor());
@@ -107,13 +124,7 @@ fn flock_auto_config_group_stream_three_birds() {
 
 #[test]
 fn several_birds_stream_needs_group_mode() {
-    let mut flock_status = vec![0xE1, 0xE0];
-    flock_status.resize(14, 0);
-    let script = Script::new(vec![
-        step("50 32 02", ""),
-        bytes_step("4F 24", flock_status),
-        step("4F 0A", "00"),
-    ]);
+    let script = auto_config_then(&[0xE1, 0xE0], []);
     let mut f = Flock::new(script, Options::default());
     f.auto_configure(2).unwrap();
     assert!(matches!(f.stream(), Err(Error::InvalidArgument(_))));
@@ -121,21 +132,19 @@ fn several_birds_stream_needs_group_mode() {
 
 #[test]
 fn point_without_group_mode_asks_each_bird() {
-    let mut flock_status = vec![0xE1, 0xE0];
-    flock_status.resize(14, 0);
     let mut r1 = Vec::new();
     encode_record(&[4, 8, 12], None, None, None, &mut r1);
     let mut r2 = Vec::new();
     encode_record(&[16, 20, 24], None, None, None, &mut r2);
-    let script = Script::new(vec![
-        step("50 32 02", ""),
-        bytes_step("4F 24", flock_status),
-        step("4F 0A", "00"),
-        step("F1 56", ""),
-        step("F2 56", ""),
-        bytes_step("F1 42", r1),
-        bytes_step("F2 42", r2),
-    ]);
+    let script = auto_config_then(
+        &[0xE1, 0xE0],
+        [
+            step("F1 56", ""),
+            step("F2 56", ""),
+            bytes_step("F1 42", r1),
+            bytes_step("F2 42", r2),
+        ],
+    );
     let mut f = Flock::new(script, Options::default());
     f.auto_configure(2).unwrap();
     f.set_format(1, RecordFormat::Position).unwrap();
@@ -148,13 +157,7 @@ fn point_without_group_mode_asks_each_bird() {
 #[test]
 fn ert_present_means_144_inch_scale() {
     // §15.2 capture: addr 2 is an ERC (bit 4); sensors at 1, 3, 4 (4 not running).
-    let mut flock_status = vec![0xE0, 0xD1, 0xE0, 0xA0];
-    flock_status.resize(14, 0);
-    let script = Script::new(vec![
-        step("50 32 04", ""),
-        bytes_step("4F 24", flock_status),
-        step("4F 0A", "00"),
-    ]);
+    let script = auto_config_then(&[0xE0, 0xD1, 0xE0, 0xA0], []);
     let mut f = Flock::new(script, Options::default());
     f.auto_configure(4).unwrap();
     let addrs: Vec<u8> = f.birds().iter().map(|b| b.address).collect();
@@ -191,20 +194,16 @@ fn auto_config_failure_reports_device_error() {
 
 #[test]
 fn timeout_without_and_with_partial_reply() {
-    let script = Script::new(vec![step("4F 00", "")]);
-    let mut f = Flock::new(script, Options::default());
-    f.set_reply_timeout(Duration::from_millis(200));
-    assert!(matches!(
-        f.examine(0, Parameter::Status),
-        Err(Error::Timeout { got: 0, .. })
-    ));
-    let script = Script::new(vec![step("4F 00", "51")]);
-    let mut f = Flock::new(script, Options::default());
-    f.set_reply_timeout(Duration::from_millis(200));
-    assert!(matches!(
-        f.examine(0, Parameter::Status),
-        Err(Error::Timeout { got: 1, .. })
-    ));
+    for (reply, bytes) in [("", 0), ("51", 1)] {
+        let script = Script::new(vec![step("4F 00", reply)]);
+        let mut f = Flock::new(script, Options::default());
+        f.set_reply_timeout(Duration::from_millis(200));
+        let result = f.examine(0, Parameter::Status);
+        assert!(
+            matches!(result, Err(Error::Timeout { got, .. }) if got == bytes),
+            "{reply:?}: {result:?}"
+        );
+    }
 }
 
 #[test]

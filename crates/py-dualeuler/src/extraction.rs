@@ -151,11 +151,12 @@ impl ExtractionOut<'_> {
         })
     }
 
-    /// Writes the result of frame `n`. The arrays start zero-filled (`numpy.zeros`, whose
-    /// pages the kernel maps lazily), so the zeros of `unrepresented` and the False of
-    /// `locked` are not written: untouched pages cost no page fault.
+    /// Writes the result of frame `n` (after the continuity step). The arrays start
+    /// zero-filled (`numpy.zeros`, whose pages the kernel maps lazily), so the zeros of
+    /// `unrepresented` and the False of `locked` are not written: untouched pages cost no page
+    /// fault.
     #[inline(always)]
-    fn put(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
+    pub(crate) fn put(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
         let unit = self.settings.unit;
         let a = e.angles.angles().map(|x| unit.in_unit(x));
         let d = e.angles.displacements();

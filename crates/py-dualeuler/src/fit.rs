@@ -2,21 +2,22 @@
 //! estimator, `method="paper"`) and its result class `FitReport`.
 //!
 //! `method=` names the root package's `Estimator` (its name table), and the per-frame
-//! statuses are its `FitStatus`. [`Fitter`] fits one frame of it with `dualeuler-core`'s
-//! `FitReference` (weights and per-marker residuals, which the root package's batch fit does
-//! not take) or one `SqpSolver` reused over the call's frames; `fit_py` and
-//! `dual_euler_angles` ([`crate::pipeline`]) loop over the frames of the caller's marker array
-//! (borrowed, not copied) and write straight into numpy arrays.
+//! statuses are its `FitStatus`. `fit_py` and `dual_euler_angles` ([`crate::pipeline`]) hand
+//! the caller's marker array (borrowed, not copied) to the root package's batch fit
+//! (`Estimator::fit_frames_with`, and the pipeline over it) and write each chunk of its results
+//! straight into numpy arrays.
 
 use std::ffi::CString;
 
-use dualeuler::estimator::{ESTIMATOR_NAMES, Estimator, FitStatus, FrameFit, rms_residual};
-use dualeuler::sqp::{Escape, SqpError, SqpOptions, SqpSolver, SqpStatus};
-use dualeuler_core::{
-    BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitOptions,
-    FitReference, FrameStatus,
+use dualeuler::estimator::{
+    ESTIMATOR_NAMES, Estimator, FitChunk, FitExtras, FitStatus, FramesError,
 };
-use nalgebra::{Matrix3, Vector3};
+use dualeuler::sqp::{Escape, SqpOptions};
+use dualeuler_core::{
+    DEFAULT_COLLINEARITY_TOLERANCE, DualMatrix3, FitError as CoreFitError, FitInput, FitOptions,
+    FitReference,
+};
+use nalgebra::Vector3;
 use numpy::{
     PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
 };
@@ -29,7 +30,6 @@ use crate::convert::{
     not_contiguous, output, put_rows, real_array, shape_text,
 };
 use crate::error::{FitError, FitWarning, NonFiniteError, ShapeError, guarded};
-use crate::extraction::CHUNK;
 
 /// A float64 numpy array of any shape.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
@@ -98,7 +98,7 @@ pub(crate) const fn describe(status: FitStatus) -> &'static str {
 ///
 /// # Errors
 /// `ValueError` naming the accepted methods, or for `global_search` with the closed form.
-fn estimator(method: &str, global_search: Option<bool>) -> PyResult<Estimator> {
+pub(crate) fn estimator(method: &str, global_search: Option<bool>) -> PyResult<Estimator> {
     match (method.parse(), global_search) {
         (Ok(Estimator::ClosedForm(_)), Some(_)) => Err(PyValueError::new_err(
             "global_search applies to method=\"paper\" only",
@@ -112,121 +112,6 @@ fn estimator(method: &str, global_search: Option<bool>) -> PyResult<Estimator> {
             "method must be {}, got {method:?}",
             ESTIMATOR_NAMES.map(|name| format!("{name:?}")).join(" or ")
         ))),
-    }
-}
-
-/// Why one frame has no fit.
-#[derive(Clone, PartialEq, Debug)]
-pub(crate) enum FrameFailure {
-    /// Flagged in the outputs (a single frame raises `FitError` with the message).
-    Flagged(FitStatus, String),
-    /// Raised for the whole call (an infinite coordinate).
-    Fatal(CoreFitError),
-}
-
-/// One frame's estimator, set up once per call.
-#[derive(Debug)]
-pub(crate) enum Fitter<'a> {
-    /// The closed form, with the reference work done once.
-    ClosedForm(FitReference<'a, f64>),
-    /// The paper's SQP (it validates the markers by the closed form's rules first).
-    Paper {
-        /// The reference markers.
-        reference: &'a [Vector3<f64>],
-        /// The solver, reused over the call's frames (boxed: it holds clarabel's).
-        solver: Box<SqpSolver>,
-    },
-}
-
-impl<'a> Fitter<'a> {
-    /// The fitter of `estimator` for `reference`.
-    ///
-    /// # Errors
-    /// The core's reference and weight errors; `ValueError` for weights with the paper's
-    /// method (its objective (A.8) has no weights).
-    pub(crate) fn new(
-        estimator: &Estimator,
-        reference: &'a [Vector3<f64>],
-        weights: Option<&'a [f64]>,
-    ) -> PyResult<Self> {
-        let closed = FitReference::new(reference, weights, estimator.fit_options())
-            .map_err(|e| fit_error(&e))?;
-        match estimator {
-            Estimator::ClosedForm(_) => Ok(Self::ClosedForm(closed)),
-            Estimator::Paper(_) if weights.is_some() => Err(PyValueError::new_err(
-                "weights are not supported by method=\"paper\" (the paper's objective is unweighted)",
-            )),
-            Estimator::Paper(options) => Ok(Self::Paper {
-                reference,
-                solver: Box::new(SqpSolver::new(*options)),
-            }),
-        }
-    }
-
-    /// Fits one frame; `residuals` (one per marker) receives `‖rᵢ − (R r0ᵢ + t)‖`, NaN for
-    /// missing markers and frames without a fit.
-    pub(crate) fn fit(
-        &mut self,
-        frame: &[Vector3<f64>],
-        residuals: Option<&mut [f64]>,
-    ) -> Result<FrameFit, FrameFailure> {
-        match self {
-            Self::ClosedForm(fitter) => match fitter.fit(frame, residuals) {
-                Ok(report) => Ok(FrameFit {
-                    rotation: *report.rotation.matrix(),
-                    translation: report.translation,
-                    rms: report.rms,
-                    iterations: 0,
-                    constraint_violation: 0.0,
-                    status: FitStatus::Valid,
-                }),
-                Err(e) => Err(failure(&e)),
-            },
-            Self::Paper { reference, solver } => {
-                let flagged = |status, message, residuals: Option<&mut [f64]>| {
-                    if let Some(r) = residuals {
-                        r.fill(f64::NAN);
-                    }
-                    Err(FrameFailure::Flagged(status, message))
-                };
-                let report = match solver.fit(reference, frame) {
-                    Ok(report) => report,
-                    Err(SqpError::Fit(e)) => {
-                        if let Some(r) = residuals {
-                            r.fill(f64::NAN);
-                        }
-                        return Err(failure(&e));
-                    }
-                    Err(e) => {
-                        return flagged(FitStatus::SubproblemFailed, e.to_string(), residuals);
-                    }
-                };
-                if let SqpStatus::Subproblem(why) = report.status {
-                    return flagged(
-                        FitStatus::SubproblemFailed,
-                        format!("a QP subproblem failed: {why:?}"),
-                        residuals,
-                    );
-                }
-                let (rotation, translation) = (report.rotation(), report.translation());
-                Ok(FrameFit {
-                    rotation,
-                    translation,
-                    rms: rms_residual(reference, frame, &rotation, &translation, residuals),
-                    iterations: report.iterations,
-                    constraint_violation: report.constraint_violation,
-                    status: FitStatus::from(report.status),
-                })
-            }
-        }
-    }
-}
-
-/// The [`FrameFailure`] of a core fit error.
-fn failure(error: &CoreFitError) -> FrameFailure {
-    match FitStatus::of_frame_error(error) {
-        Some(status) => FrameFailure::Flagged(status, error.to_string()),
-        None => FrameFailure::Fatal(*error),
     }
 }
 
@@ -258,20 +143,19 @@ pub(crate) struct FitArgs<'py> {
 }
 
 impl<'py> FitArgs<'py> {
-    /// Converts and checks the arguments.
+    /// Converts and checks the arguments, for `estimator` (from [`estimator`]) with the
+    /// collinearity tolerance.
     ///
     /// # Errors
     /// `ShapeError` (naming both shapes when the marker count disagrees), `TypeError`,
-    /// `NonFiniteError`, `ValueError` for the tolerance or the method.
+    /// `NonFiniteError`, `ValueError` for the tolerance.
     pub(crate) fn new(
         reference: &Bound<'py, PyAny>,
         markers: &Bound<'py, PyAny>,
         weights: Option<&Bound<'py, PyAny>>,
         collinearity_tolerance: f64,
-        method: &str,
-        global_search: Option<bool>,
+        mut estimator: Estimator,
     ) -> PyResult<Self> {
-        let mut estimator = estimator(method, global_search)?;
         let reference_array = real_array(reference, "reference")?;
         let count = match reference_array.shape() {
             [m, 3] => *m,
@@ -337,18 +221,16 @@ impl<'py> FitArgs<'py> {
         })
     }
 
-    /// What the fitting loops need: the frame fitter and the markers.
+    /// What the detached fit needs: the slices of the arguments and the estimator.
     ///
     /// # Errors
-    /// As [`Fitter::new`].
+    /// Only if the markers cannot be viewed as coordinates.
     pub(crate) fn job(&self) -> PyResult<FitJob<'_>> {
         Ok(FitJob {
-            fitter: Fitter::new(
-                &self.estimator,
-                &self.reference,
-                self.weights.as_ref().map(|w| w.data.as_slice()),
-            )?,
+            reference: &self.reference,
             markers: self.markers.vectors()?,
+            weights: self.weights.as_ref().map(|w| w.data.as_slice()),
+            estimator: self.estimator,
             m: self.count,
             count: self.markers.axis.count,
             batched: self.markers.axis.batched,
@@ -357,12 +239,16 @@ impl<'py> FitArgs<'py> {
 }
 
 /// The frames to fit, and how (from [`FitArgs::job`]).
-#[derive(Debug)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct FitJob<'a> {
-    /// The frame fitter.
-    pub fitter: Fitter<'a>,
+    /// The reference markers.
+    pub reference: &'a [Vector3<f64>],
     /// The marker coordinates, `m` per frame.
     pub markers: &'a [Vector3<f64>],
+    /// The closed form's marker weights.
+    pub weights: Option<&'a [f64]>,
+    /// The estimator with its settings.
+    pub estimator: Estimator,
     /// `M`.
     pub m: usize,
     /// The number of frames.
@@ -371,34 +257,92 @@ pub(crate) struct FitJob<'a> {
     pub batched: bool,
 }
 
+impl<'a> FitJob<'a> {
+    /// The weights, and `residuals` to receive the per-marker residuals.
+    pub(crate) fn extras<'r>(&self, residuals: Option<&'r mut [f64]>) -> FitExtras<'r>
+    where
+        'a: 'r,
+    {
+        FitExtras {
+            weights: self.weights,
+            residuals,
+        }
+    }
+
+    /// The Python exception of an error of the whole call: an infinite coordinate (naming its
+    /// frame in a batch) or the reference's and weights' errors.
+    pub(crate) fn fit_error(&self, error: &CoreFitError) -> PyErr {
+        match error {
+            CoreFitError::NotFinite {
+                input: FitInput::Current,
+                index,
+            } if self.batched => NonFiniteError::new_err(format!(
+                "markers contain infinity (frame {}; NaN marks a missing marker)",
+                index / self.m
+            )),
+            CoreFitError::NotFinite {
+                input: FitInput::Current,
+                ..
+            } => NonFiniteError::new_err(
+                "markers contain infinity (NaN marks a missing marker)".to_owned(),
+            ),
+            other => fit_error(other),
+        }
+    }
+
+    /// The `ValueError` of weights with the paper's method (its objective (A.8) has none).
+    pub(crate) fn weighted_paper(&self) -> PyErr {
+        PyValueError::new_err(
+            "weights are not supported by method=\"paper\" (the paper's objective is unweighted)",
+        )
+    }
+
+    /// The reason of frame `n`'s `status` for messages: the core's (as the closed form's
+    /// checks, which the paper's estimator applies first, word it) for a single frame and for
+    /// the paper's method, the short one ([`describe`]) for a batch of the closed form.
+    fn reason(&self, n: usize, status: FitStatus) -> String {
+        if self.batched && matches!(self.estimator, Estimator::ClosedForm(_)) {
+            return describe(status).to_owned();
+        }
+        let frame = &self.markers[n * self.m..(n + 1) * self.m];
+        match FitReference::new(self.reference, self.weights, self.estimator.fit_options())
+            .and_then(|reference| reference.fit(frame, None))
+        {
+            Err(e) if FitStatus::of_frame_error(&e) == Some(status) => e.to_string(),
+            _ => describe(status).to_owned(),
+        }
+    }
+}
+
 /// The frames that could not be fitted in one call.
 #[derive(Clone, PartialEq, Debug, Default)]
 pub(crate) struct Failures {
     /// How many, per status ([`status_index`]).
     pub counts: [usize; 7],
-    /// The first one: its index and the core's reason.
-    pub first: Option<(usize, String)>,
+    /// The first one: its index and status.
+    pub first: Option<(usize, FitStatus)>,
 }
 
 impl Failures {
     /// Records that frame `n` was flagged with `status`.
-    pub(crate) fn add(&mut self, n: usize, status: FitStatus, message: String) {
+    pub(crate) fn add(&mut self, n: usize, status: FitStatus) {
         self.counts[status_index(status)] += 1;
         if self.first.is_none() {
-            self.first = Some((n, message));
+            self.first = Some((n, status));
         }
     }
 
-    /// The error of a single frame without a fit, or the one `FitWarning` of a batch.
+    /// The error of a single frame of `job` without a fit, or the one `FitWarning` of a batch.
     ///
     /// # Errors
     /// `FitError` for a single frame; an exception raised by the warning filter.
-    pub(crate) fn report(&self, py: Python<'_>, frames: usize, batched: bool) -> PyResult<()> {
-        let Some((first, message)) = &self.first else {
+    pub(crate) fn report(&self, py: Python<'_>, job: &FitJob<'_>) -> PyResult<()> {
+        let Some((first, status)) = self.first else {
             return Ok(());
         };
-        if !batched {
-            return Err(FitError::new_err(message.clone()));
+        let message = job.reason(first, status);
+        if !job.batched {
+            return Err(FitError::new_err(message));
         }
         let total: usize = self.counts.iter().sum();
         let reasons: Vec<String> = STATUS_NAMES
@@ -410,7 +354,8 @@ impl Failures {
         let message = format!(
             "{total} of {frames} frames could not be fitted ({}; first at frame {first}: \
              {message}): their outputs are NaN; see .valid and .status",
-            reasons.join(", ")
+            reasons.join(", "),
+            frames = job.count,
         );
         let message =
             CString::new(message).map_err(|err| PyValueError::new_err(err.to_string()))?;
@@ -638,13 +583,16 @@ impl<'py> FitArrays<'py> {
         })
     }
 
-    /// Runs `f` on mutable views of the arrays while detached from the interpreter, then
-    /// looks for an overflow.
+    /// Runs `f` on mutable views of the arrays (the residuals' apart, for the fit to write)
+    /// while detached from the interpreter, then looks for an overflow.
     ///
     /// # Errors
     /// A `RuntimeError` for a panic inside `f`; `NonFiniteError` for a valid frame whose fit
     /// is not finite.
-    fn fill<R: Send>(&self, f: impl FnOnce(&mut FitOut<'_>) -> R + Send) -> PyResult<R> {
+    fn fill<R: Send>(
+        &self,
+        f: impl FnOnce(&mut FitOut<'_>, &mut [f64]) -> R + Send,
+    ) -> PyResult<R> {
         let py = self.rotation.py();
         let (mut r, mut t, mut d) = (
             self.rotation.readwrite(),
@@ -663,7 +611,6 @@ impl<'py> FitArrays<'py> {
                 .map_err(|e| internal(&e.to_string()))?,
             dual: d.as_slice_mut().map_err(not_contiguous)?,
             rms: s.as_slice_mut().map_err(not_contiguous)?,
-            residuals: e.as_slice_mut().map_err(not_contiguous)?,
             valid: v.as_slice_mut().map_err(not_contiguous)?,
             status: c.as_slice_mut().map_err(not_contiguous)?,
             paper: match &mut paper {
@@ -675,7 +622,9 @@ impl<'py> FitArrays<'py> {
             },
             total: 0.0,
         };
-        let (result, overflow) = py.detach(|| guarded(|| (f(&mut out), out.overflow())))?;
+        let residuals = e.as_slice_mut().map_err(not_contiguous)?;
+        let (result, overflow) =
+            py.detach(|| guarded(|| (f(&mut out, residuals), out.overflow())))?;
         match overflow {
             None => Ok(result),
             Some(n) => Err(NonFiniteError::new_err(format!(
@@ -712,14 +661,13 @@ impl<'py> FitArrays<'py> {
     }
 }
 
-/// Mutable views of [`FitArrays`], written frame by frame while detached.
+/// Mutable views of [`FitArrays`] but the residuals, written chunk by chunk while detached.
 #[derive(Debug)]
 struct FitOut<'a> {
     rotation: &'a mut [f64],
     translation: &'a mut [Vector3<f64>],
     dual: &'a mut [f64],
     rms: &'a mut [f64],
-    residuals: &'a mut [f64],
     valid: &'a mut [bool],
     status: &'a mut [u32],
     paper: Option<(&'a mut [i64], &'a mut [f64])>,
@@ -729,15 +677,35 @@ struct FitOut<'a> {
 }
 
 impl FitOut<'_> {
-    /// Frame `n`'s rotation (its translation is in place), dual part, validity and status.
+    /// Writes the frames of `fits`: their fits, or NaN outputs where there is none (counted
+    /// in `failures`).
+    fn put(&mut self, fits: &FitChunk<'_>, failures: &mut Failures) {
+        for i in 0..fits.len() {
+            let (n, status) = (fits.first + i, fits.status[i]);
+            if status.has_fit() {
+                self.put_fitted(n, fits, i);
+            } else {
+                self.put_invalid(n, status);
+                failures.add(n, status);
+            }
+        }
+    }
+
+    /// Frame `n`: the fit of the chunk's frame `i`, its dual part, validity and status.
     #[inline(always)]
-    fn put_fitted(&mut self, n: usize, rotation: &Matrix3<f64>, status: FitStatus) {
-        let t = self.translation[n];
+    fn put_fitted(&mut self, n: usize, fits: &FitChunk<'_>, i: usize) {
+        let (rotation, t) = (&fits.rotations[i], fits.translations[i]);
         let dual = DualMatrix3::from_rotation_translation(rotation, &t);
         put_rows(rotation, &mut self.rotation[9 * n..9 * n + 9]);
         put_rows(&dual.dual, &mut self.dual[9 * n..9 * n + 9]);
+        self.translation[n] = t;
+        self.rms[n] = fits.rms[i];
         self.valid[n] = true;
-        self.put_status(n, status);
+        self.put_status(n, fits.status[i]);
+        if let Some((iterations, violation)) = &mut self.paper {
+            iterations[n] = i64::try_from(fits.iterations[i]).unwrap_or(i64::MAX);
+            violation[n] = fits.constraint_violation[i];
+        }
         self.total += rotation.sum() + t.sum();
     }
 
@@ -771,124 +739,6 @@ impl FitOut<'_> {
                 && !(finite(&self.rotation[9 * n..9 * n + 9])
                     && finite(self.translation[n].as_slice()))
         })
-    }
-}
-
-/// Fits every frame of `job` into `out`: the closed form of a batch [`CHUNK`] frames at a time
-/// ([`fit_chunks`]), otherwise frame by frame ([`fit_each`]).
-///
-/// # Errors
-/// The frame and the core's error for an infinite coordinate.
-fn fit_frames(
-    job: &mut FitJob<'_>,
-    out: &mut FitOut<'_>,
-) -> Result<Failures, (usize, CoreFitError)> {
-    match &mut job.fitter {
-        Fitter::ClosedForm(reference) if job.batched => fit_chunks(reference, job.markers, out),
-        fitter => fit_each(fitter, job.markers, job.m, out),
-    }
-}
-
-/// [`fit_frames`] frame by frame (the paper's method, and a single frame, whose error message
-/// is the core's); the residuals are written straight into their array by the fitter.
-fn fit_each(
-    fitter: &mut Fitter<'_>,
-    markers: &[Vector3<f64>],
-    m: usize,
-    out: &mut FitOut<'_>,
-) -> Result<Failures, (usize, CoreFitError)> {
-    let mut failures = Failures::default();
-    for (n, frame) in markers.chunks_exact(m).enumerate() {
-        let residuals = &mut out.residuals[n * m..(n + 1) * m];
-        match fitter.fit(frame, Some(residuals)) {
-            Ok(fit) => {
-                out.translation[n] = fit.translation;
-                out.rms[n] = fit.rms;
-                out.put_fitted(n, &fit.rotation, fit.status);
-                if let Some((iterations, violation)) = &mut out.paper {
-                    iterations[n] = i64::try_from(fit.iterations).unwrap_or(i64::MAX);
-                    violation[n] = fit.constraint_violation;
-                }
-            }
-            Err(FrameFailure::Flagged(status, message)) => {
-                out.put_invalid(n, status);
-                failures.add(n, status, message);
-            }
-            Err(FrameFailure::Fatal(e)) => return Err((n, e)),
-        }
-    }
-    Ok(failures)
-}
-
-/// [`fit_frames`] for the closed form of a batch: the core's `fit_batch` writes translations,
-/// RMS and residuals straight into the arrays and the rotations into a stack buffer (the
-/// storage-order crossing, with the dual parts).
-fn fit_chunks(
-    reference: &FitReference<'_, f64>,
-    markers: &[Vector3<f64>],
-    out: &mut FitOut<'_>,
-) -> Result<Failures, (usize, CoreFitError)> {
-    let m = reference.markers();
-    let mut failures = Failures::default();
-    let mut rotations = [Matrix3::zeros(); CHUNK];
-    let mut status = [FrameStatus::Valid; CHUNK];
-    for (c, block) in markers.chunks(CHUNK * m).enumerate() {
-        let (first, k) = (c * CHUNK, block.len() / m);
-        let frames = first..first + k;
-        fit_chunk(
-            reference,
-            first,
-            block,
-            BatchOutput {
-                rotations: &mut rotations[..k],
-                translations: &mut out.translation[frames.clone()],
-                rms: &mut out.rms[frames.clone()],
-                status: &mut status[..k],
-                residuals: Some(&mut out.residuals[first * m..(first + k) * m]),
-            },
-        )?;
-        for (n, (rotation, s)) in frames.zip(rotations.iter().zip(&status)) {
-            if s.is_valid() {
-                out.put_fitted(n, rotation, FitStatus::Valid);
-            } else {
-                let failed = FitStatus::from(*s);
-                out.put_invalid(n, failed);
-                failures.add(n, failed, describe(failed).to_owned());
-            }
-        }
-    }
-    Ok(failures)
-}
-
-/// The core's `fit_batch` of the frames `first..` held in `block`.
-///
-/// # Errors
-/// The frame and the core's error for an infinite coordinate (or another input error).
-pub(crate) fn fit_chunk(
-    reference: &FitReference<'_, f64>,
-    first: usize,
-    block: &[Vector3<f64>],
-    out: BatchOutput<'_, f64>,
-) -> Result<(), (usize, CoreFitError)> {
-    match reference.fit_batch(block, out) {
-        Ok(_) => Ok(()),
-        Err(e @ CoreFitError::NotFinite { index, .. }) => {
-            Err((first + index / reference.markers(), e))
-        }
-        Err(e) => Err((first, e)),
-    }
-}
-
-/// The exception of an infinite coordinate (or another input error) in frame `n`.
-pub(crate) fn frame_fit_error(n: usize, error: &CoreFitError, batched: bool) -> PyErr {
-    match error {
-        CoreFitError::NotFinite { .. } if batched => NonFiniteError::new_err(format!(
-            "markers contain infinity (frame {n}; NaN marks a missing marker)"
-        )),
-        CoreFitError::NotFinite { .. } => NonFiniteError::new_err(
-            "markers contain infinity (NaN marks a missing marker)".to_owned(),
-        ),
-        other => fit_error(other),
     }
 }
 
@@ -976,26 +826,38 @@ pub(crate) fn fit_py<'py>(
     collinearity_tolerance: f64,
     global_search: Option<bool>,
 ) -> PyResult<FitReport> {
+    let estimator = estimator(method, global_search)?;
     let args = FitArgs::new(
         reference,
         markers,
         weights,
         collinearity_tolerance,
-        method,
-        global_search,
+        estimator,
     )?;
-    let mut job = args.job()?;
-    let (count, batched) = (job.count, job.batched);
+    let job = args.job()?;
     let arrays = FitArrays::new(
         py,
-        count,
-        batched,
+        job.count,
+        job.batched,
         job.m,
-        matches!(args.estimator, Estimator::Paper(_)),
+        matches!(job.estimator, Estimator::Paper(_)),
     )?;
     let failures = arrays
-        .fill(|out| fit_frames(&mut job, out))?
-        .map_err(|(n, e)| frame_fit_error(n, &e, batched))?;
-    failures.report(py, count, batched)?;
+        .fill(|out, residuals| {
+            let mut failures = Failures::default();
+            job.estimator
+                .fit_frames_with(
+                    job.reference,
+                    job.markers,
+                    job.extras(Some(residuals)),
+                    |fits| out.put(fits, &mut failures),
+                )
+                .map(|()| failures)
+        })?
+        .map_err(|error| match error {
+            FramesError::Fit(e) => job.fit_error(&e),
+            FramesError::WeightedPaper => job.weighted_paper(),
+        })?;
+    failures.report(py, &job)?;
     arrays.finish()
 }

@@ -1,142 +1,16 @@
 //! `dual_euler_angles`: the measurement chain marker fit → dual Euler angles in one pass.
 //!
-//! One detached loop fits and extracts the frames and writes the results straight into the
-//! numpy arrays of the `Extraction`: for the closed form [`CHUNK`] frames at a time (the core's
-//! `fit_batch` into stack buffers, then its `extract_each` over each run of valid frames), for
-//! the paper's method frame by frame. No heap buffers beyond the outputs.
+//! The root package's `pipeline::dual_euler_angles_with` fits and extracts the frames,
+//! detached; each chunk of its results is written straight into the numpy arrays of the
+//! `Extraction`. No heap buffers beyond the outputs and one chunk of extractions.
 
-use std::slice;
-
-use dualeuler::estimator::FitStatus;
-use dualeuler_core::{
-    BatchError, BatchOutput, DEFAULT_COLLINEARITY_TOLERANCE, FitError as CoreFitError,
-    FitReference, FrameStatus, ORTHOGONALITY_TOLERANCE,
-};
-use nalgebra::{Matrix3, Vector3};
+use dualeuler::pipeline::{PipelineError, dual_euler_angles_with};
+use dualeuler_core::{DEFAULT_COLLINEARITY_TOLERANCE, ORTHOGONALITY_TOLERANCE};
 use pyo3::prelude::*;
 
 use crate::error::batch_error;
-use crate::extraction::{
-    CHUNK, ExtractSettings, Extraction, ExtractionArrays, ExtractionOut, default_lock_threshold,
-};
-use crate::fit::{
-    Failures, FitArgs, FitJob, Fitter, FrameFailure, describe, fit_chunk, frame_fit_error,
-};
-
-/// Why the loop stopped.
-#[derive(Clone, PartialEq, Debug)]
-enum Stop {
-    /// A marker error (an infinite coordinate) in frame `n`.
-    Fit(usize, CoreFitError),
-    /// An extraction error (should not happen: fitted rotations are proper).
-    Extract(BatchError),
-}
-
-/// The extraction arrays with the frames that could not be fitted.
-struct Results<'o, 'a> {
-    out: &'o mut ExtractionOut<'a>,
-    failures: Failures,
-}
-
-impl Results<'_, '_> {
-    /// Frame `n` could not be fitted: NaN outputs, counted for the warning.
-    fn failed(&mut self, n: usize, status: FitStatus, message: String) {
-        self.out.put_invalid(n);
-        self.failures.add(n, status, message);
-    }
-}
-
-/// Fits and extracts every frame of `markers` (`m` per frame) into `out`: for the closed form
-/// of a batch [`CHUNK`] frames at a time, otherwise frame by frame (the paper's method, and a
-/// single frame, whose error message is the core's).
-fn fit_and_extract(job: &mut FitJob<'_>, out: &mut ExtractionOut<'_>) -> Result<Failures, Stop> {
-    let mut results = Results {
-        out,
-        failures: Failures::default(),
-    };
-    match &mut job.fitter {
-        Fitter::ClosedForm(reference) if job.batched => {
-            fit_and_extract_chunks(reference, job.markers, job.m, &mut results)?;
-        }
-        fitter => fit_and_extract_frames(fitter, job.markers, job.m, &mut results)?,
-    }
-    Ok(results.failures)
-}
-
-/// [`fit_and_extract`] frame by frame.
-fn fit_and_extract_frames(
-    fitter: &mut Fitter<'_>,
-    markers: &[Vector3<f64>],
-    m: usize,
-    results: &mut Results<'_, '_>,
-) -> Result<(), Stop> {
-    for (n, frame) in markers.chunks_exact(m).enumerate() {
-        match fitter.fit(frame, None) {
-            Ok(fit) => results
-                .out
-                .extract(
-                    n,
-                    slice::from_ref(&fit.rotation),
-                    slice::from_ref(&fit.translation),
-                )
-                .map_err(Stop::Extract)?,
-            Err(FrameFailure::Flagged(status, message)) => results.failed(n, status, message),
-            Err(FrameFailure::Fatal(e)) => return Err(Stop::Fit(n, e)),
-        }
-    }
-    Ok(())
-}
-
-/// [`fit_and_extract`] for the closed form, [`CHUNK`] frames at a time: the core's
-/// `fit_batch` into stack buffers, then `extract_each` over each run of valid frames.
-fn fit_and_extract_chunks(
-    reference: &FitReference<'_, f64>,
-    markers: &[Vector3<f64>],
-    m: usize,
-    results: &mut Results<'_, '_>,
-) -> Result<(), Stop> {
-    let mut rotations = [Matrix3::zeros(); CHUNK];
-    let mut translations = [Vector3::zeros(); CHUNK];
-    let mut rms = [0.0; CHUNK];
-    let mut status = [FrameStatus::Valid; CHUNK];
-    for (c, block) in markers.chunks(CHUNK * m).enumerate() {
-        let (first, k) = (c * CHUNK, block.len() / m);
-        fit_chunk(
-            reference,
-            first,
-            block,
-            BatchOutput {
-                rotations: &mut rotations[..k],
-                translations: &mut translations[..k],
-                rms: &mut rms[..k],
-                status: &mut status[..k],
-                residuals: None,
-            },
-        )
-        .map_err(|(n, e)| Stop::Fit(n, e))?;
-        let mut start = 0;
-        while start < k {
-            let end = status[start..k]
-                .iter()
-                .position(|s| !s.is_valid())
-                .map_or(k, |p| start + p);
-            results
-                .out
-                .extract(
-                    first + start,
-                    &rotations[start..end],
-                    &translations[start..end],
-                )
-                .map_err(Stop::Extract)?;
-            if end < k {
-                let failed = FitStatus::from(status[end]);
-                results.failed(first + end, failed, describe(failed).to_owned());
-            }
-            start = end + 1;
-        }
-    }
-    Ok(())
-}
+use crate::extraction::{ExtractSettings, Extraction, ExtractionArrays, default_lock_threshold};
+use crate::fit::{Failures, FitArgs, estimator};
 
 /// Dual Euler angles straight from marker coordinates: ``fit`` then ``extract`` in one pass.
 ///
@@ -228,22 +102,45 @@ pub(crate) fn dual_euler_angles_py<'py>(
         lock_threshold,
         ORTHOGONALITY_TOLERANCE,
     )?;
+    let estimator = estimator(method, global_search)?;
     let args = FitArgs::new(
         reference,
         markers,
         weights,
         collinearity_tolerance,
-        method,
-        global_search,
+        estimator,
     )?;
-    let mut job = args.job()?;
-    let (count, batched) = (job.count, job.batched);
-    let arrays = ExtractionArrays::new(py, count, batched)?;
-    let (result, written) = arrays.fill(&settings, |out| fit_and_extract(&mut job, out))?;
-    let failures = result.map_err(|stop| match stop {
-        Stop::Fit(n, e) => frame_fit_error(n, &e, batched),
-        Stop::Extract(e) => batch_error(&e, "the fitted rotation", batched),
+    let job = args.job()?;
+    let arrays = ExtractionArrays::new(py, job.count, job.batched)?;
+    let (result, written) = arrays.fill(&settings, |out| {
+        let mut failures = Failures::default();
+        dual_euler_angles_with(
+            job.reference,
+            job.markers,
+            settings.seq,
+            &job.estimator,
+            &settings.options,
+            job.extras(None),
+            |fits, extractions| {
+                for (i, e) in extractions.iter().enumerate() {
+                    let n = fits.first + i;
+                    match e {
+                        Some(e) => out.put(n, e),
+                        None => {
+                            out.put_invalid(n);
+                            failures.add(n, fits.status[i]);
+                        }
+                    }
+                }
+            },
+        )
+        .map(|()| failures)
     })?;
-    failures.report(py, count, batched)?;
+    let failures = result.map_err(|error| match error {
+        PipelineError::Fit(e) => job.fit_error(&e),
+        PipelineError::Extract(e) => batch_error(&e, "the fitted rotation", job.batched),
+        PipelineError::WeightedPaper => job.weighted_paper(),
+    })?;
+    failures.report(py, &job)?;
     arrays.finish(&settings, written)
 }

@@ -84,200 +84,70 @@ const fn spec(parameter: Parameter, number: u8, reply: ReplyLen, change: Changea
     }
 }
 
+/// A parameter whose EXAMINE reply is `bytes` long and which CHANGE VALUE does not take.
+const fn read_only(parameter: Parameter, number: u8, bytes: usize) -> Spec {
+    spec(
+        parameter,
+        number,
+        ReplyLen::Bytes(bytes),
+        Changeable::ReadOnly,
+    )
+}
+
+/// A parameter any unit changes, its value as long as its EXAMINE reply (`bytes`).
+const fn unit(parameter: Parameter, number: u8, bytes: usize) -> Spec {
+    spec(
+        parameter,
+        number,
+        ReplyLen::Bytes(bytes),
+        Changeable::Unit(bytes),
+    )
+}
+
+/// A parameter only the master changes, its value as long as its EXAMINE reply (`bytes`).
+const fn master(parameter: Parameter, number: u8, bytes: usize) -> Spec {
+    spec(
+        parameter,
+        number,
+        ReplyLen::Bytes(bytes),
+        Changeable::Master(bytes),
+    )
+}
+
 /// The parameter table, in [`Parameter`] declaration order (checked at compile time).
 const PARAMETERS: [Spec; 34] = [
-    spec(
-        Parameter::Status,
-        0,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::SoftwareRevision,
-        1,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::CrystalSpeed,
-        2,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::PositionScaling,
-        3,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::FilterOnOff,
-        4,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::DcAlphaMin,
-        5,
-        ReplyLen::Bytes(14),
-        Changeable::Unit(14),
-    ),
-    spec(
-        Parameter::MeasurementRateCount,
-        6,
-        ReplyLen::Bytes(2),
-        Changeable::Master(2),
-    ),
-    spec(
-        Parameter::MeasurementRate,
-        7,
-        ReplyLen::Bytes(2),
-        Changeable::Master(2),
-    ),
-    spec(
-        Parameter::DataReadyEnable,
-        8,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
-    spec(
-        Parameter::DataReadyChar,
-        9,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
-    spec(
-        Parameter::ErrorCode,
-        10,
-        ReplyLen::Bytes(1),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::ErrorDetectMask,
-        11,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::DcVm,
-        12,
-        ReplyLen::Bytes(14),
-        Changeable::Unit(14),
-    ),
-    spec(
-        Parameter::AlphaMax,
-        13,
-        ReplyLen::Bytes(14),
-        Changeable::Unit(14),
-    ),
-    spec(
-        Parameter::SuddenOutputChangeLock,
-        14,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::ModelId,
-        15,
-        ReplyLen::Bytes(10),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::ExpandedErrorCode,
-        16,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::XyzReferenceFrame,
-        17,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::TransmitterMode,
-        18,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::AddressingMode,
-        19,
-        ReplyLen::Bytes(1),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::LineFrequency,
-        20,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::FbbAddress,
-        21,
-        ReplyLen::Bytes(1),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::Hemisphere,
-        22,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::AngleAlign2,
-        23,
-        ReplyLen::Bytes(6),
-        Changeable::Unit(6),
-    ),
-    spec(
-        Parameter::ReferenceFrame2,
-        24,
-        ReplyLen::Bytes(6),
-        Changeable::Unit(6),
-    ),
-    spec(
-        Parameter::BirdSerialNumber,
-        25,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::SensorSerialNumber,
-        26,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::TransmitterSerialNumber,
-        27,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::Metal,
-        28,
-        ReplyLen::Bytes(10),
-        Changeable::Unit(10),
-    ),
-    spec(
-        Parameter::ReportRate,
-        29,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
-    spec(
-        Parameter::HostResponseDelay,
-        32,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::GroupMode,
-        35,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
+    read_only(Parameter::Status, 0, 2),
+    read_only(Parameter::SoftwareRevision, 1, 2),
+    read_only(Parameter::CrystalSpeed, 2, 2),
+    unit(Parameter::PositionScaling, 3, 2),
+    unit(Parameter::FilterOnOff, 4, 2),
+    unit(Parameter::DcAlphaMin, 5, 14),
+    master(Parameter::MeasurementRateCount, 6, 2),
+    master(Parameter::MeasurementRate, 7, 2),
+    master(Parameter::DataReadyEnable, 8, 1),
+    master(Parameter::DataReadyChar, 9, 1),
+    read_only(Parameter::ErrorCode, 10, 1),
+    unit(Parameter::ErrorDetectMask, 11, 1),
+    unit(Parameter::DcVm, 12, 14),
+    unit(Parameter::AlphaMax, 13, 14),
+    unit(Parameter::SuddenOutputChangeLock, 14, 1),
+    read_only(Parameter::ModelId, 15, 10),
+    read_only(Parameter::ExpandedErrorCode, 16, 2),
+    unit(Parameter::XyzReferenceFrame, 17, 1),
+    unit(Parameter::TransmitterMode, 18, 1),
+    read_only(Parameter::AddressingMode, 19, 1),
+    unit(Parameter::LineFrequency, 20, 1),
+    read_only(Parameter::FbbAddress, 21, 1),
+    unit(Parameter::Hemisphere, 22, 2),
+    unit(Parameter::AngleAlign2, 23, 6),
+    unit(Parameter::ReferenceFrame2, 24, 6),
+    read_only(Parameter::BirdSerialNumber, 25, 2),
+    read_only(Parameter::SensorSerialNumber, 26, 2),
+    read_only(Parameter::TransmitterSerialNumber, 27, 2),
+    unit(Parameter::Metal, 28, 10),
+    master(Parameter::ReportRate, 29, 1),
+    unit(Parameter::HostResponseDelay, 32, 2),
+    master(Parameter::GroupMode, 35, 1),
     spec(
         Parameter::FlockStatus,
         36,

@@ -2,16 +2,56 @@
 #![allow(dead_code)]
 
 use fob_driver::codec::encode_record;
-use fob_driver::{BirdLayout, DecodeError, Decoder, Layout, Options, Record, RecordFormat};
+use fob_driver::{
+    BirdLayout, DecodeError, Decoder, Error, Flock, Layout, Options, Record, RecordFormat,
+    TimedRecord, Transport,
+};
+use proptest::test_runner::{Config, RngSeed};
 
 /// Tolerance for values that went through 14-bit quantisation (radians or fractions).
 pub const EPS_WORD: f64 = 1e-3;
+
+/// A proptest configuration of `cases` cases from a fixed seed, without persistence: the
+/// same cases on every run.
+pub fn fixed_cases(cases: u32, seed: u64) -> Config {
+    Config {
+        cases,
+        rng_seed: RngSeed::Fixed(seed),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+/// The first `n` records `f` streams (the stream left running), or the first error.
+pub fn stream_records<T: Transport>(f: &mut Flock<T>, n: usize) -> Result<Vec<TimedRecord>, Error> {
+    f.stream()?.take(n).collect()
+}
 
 /// Parse a hex string like "C8 08 51".
 pub fn hex(s: &str) -> Vec<u8> {
     s.split_whitespace()
         .map(|b| u8::from_str_radix(b, 16).expect("hex byte"))
         .collect()
+}
+
+/// Push `bytes` into `decoder` in pieces of the sizes `chunks` gives in turn (clamped to what
+/// is left, at least 1 byte; 1 when `chunks` is empty), then finish it: each decoded item goes to
+/// `item`.
+pub fn push_chunked(
+    decoder: &mut Decoder,
+    bytes: &[u8],
+    chunks: &[usize],
+    mut item: impl FnMut(Result<Record, DecodeError>),
+) {
+    let mut rest = bytes;
+    let mut sizes = chunks.iter().cycle();
+    while !rest.is_empty() {
+        let n = (*sizes.next().unwrap_or(&1)).clamp(1, rest.len());
+        let (now, later) = rest.split_at(n);
+        rest = later;
+        decoder.push(now).for_each(&mut item);
+    }
+    decoder.finish().for_each(item);
 }
 
 /// Decode all of `bytes` in one push and split records from errors.
