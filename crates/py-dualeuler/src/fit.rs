@@ -93,13 +93,18 @@ pub(crate) const fn describe(status: FitStatus) -> &'static str {
     }
 }
 
-/// The estimator named by `method=` (the root package's names) with default settings, the
-/// paper's with its global-minimum search as `global_search=` says.
+/// The estimator named by `method=` (the root package's names) with default settings but the
+/// collinearity tolerance, the paper's with its global-minimum search as `global_search=` says.
 ///
 /// # Errors
-/// `ValueError` naming the accepted methods, or for `global_search` with the closed form.
-pub(crate) fn estimator(method: &str, global_search: Option<bool>) -> PyResult<Estimator> {
-    match (method.parse(), global_search) {
+/// `ValueError` naming the accepted methods, for `global_search` with the closed form, or for
+/// the tolerance.
+pub(crate) fn estimator(
+    method: &str,
+    global_search: Option<bool>,
+    collinearity_tolerance: f64,
+) -> PyResult<Estimator> {
+    let mut estimator = match (method.parse(), global_search) {
         (Ok(Estimator::ClosedForm(_)), Some(_)) => Err(PyValueError::new_err(
             "global_search applies to method=\"paper\" only",
         )),
@@ -112,7 +117,15 @@ pub(crate) fn estimator(method: &str, global_search: Option<bool>) -> PyResult<E
             "method must be {}, got {method:?}",
             ESTIMATOR_NAMES.map(|name| format!("{name:?}")).join(" or ")
         ))),
+    }?;
+    let fit = FitOptions {
+        collinearity_tolerance: non_negative(collinearity_tolerance, "collinearity_tolerance")?,
+    };
+    match &mut estimator {
+        Estimator::ClosedForm(options) => *options = fit,
+        Estimator::Paper(options) => options.fit = fit,
     }
+    Ok(estimator)
 }
 
 /// The Python exception of a core fit error.
@@ -143,18 +156,16 @@ pub(crate) struct FitArgs<'py> {
 }
 
 impl<'py> FitArgs<'py> {
-    /// Converts and checks the arguments, for `estimator` (from [`estimator`]) with the
-    /// collinearity tolerance.
+    /// Converts and checks the arguments, for `estimator` (from [`estimator`]).
     ///
     /// # Errors
     /// `ShapeError` (naming both shapes when the marker count disagrees), `TypeError`,
-    /// `NonFiniteError`, `ValueError` for the tolerance.
+    /// `NonFiniteError`.
     pub(crate) fn new(
         reference: &Bound<'py, PyAny>,
         markers: &Bound<'py, PyAny>,
         weights: Option<&Bound<'py, PyAny>>,
-        collinearity_tolerance: f64,
-        mut estimator: Estimator,
+        estimator: Estimator,
     ) -> PyResult<Self> {
         let reference_array = real_array(reference, "reference")?;
         let count = match reference_array.shape() {
@@ -205,19 +216,7 @@ impl<'py> FitArgs<'py> {
             markers,
             weights,
             count,
-            estimator: {
-                let fit = FitOptions {
-                    collinearity_tolerance: non_negative(
-                        collinearity_tolerance,
-                        "collinearity_tolerance",
-                    )?,
-                };
-                match &mut estimator {
-                    Estimator::ClosedForm(options) => *options = fit,
-                    Estimator::Paper(options) => options.fit = fit,
-                }
-                estimator
-            },
+            estimator,
         })
     }
 
@@ -826,14 +825,8 @@ pub(crate) fn fit_py<'py>(
     collinearity_tolerance: f64,
     global_search: Option<bool>,
 ) -> PyResult<FitReport> {
-    let estimator = estimator(method, global_search)?;
-    let args = FitArgs::new(
-        reference,
-        markers,
-        weights,
-        collinearity_tolerance,
-        estimator,
-    )?;
+    let estimator = estimator(method, global_search, collinearity_tolerance)?;
+    let args = FitArgs::new(reference, markers, weights, estimator)?;
     let job = args.job()?;
     let arrays = FitArrays::new(
         py,

@@ -102,14 +102,8 @@ pub(crate) fn dual_euler_angles_py<'py>(
         lock_threshold,
         ORTHOGONALITY_TOLERANCE,
     )?;
-    let estimator = estimator(method, global_search)?;
-    let args = FitArgs::new(
-        reference,
-        markers,
-        weights,
-        collinearity_tolerance,
-        estimator,
-    )?;
+    let estimator = estimator(method, global_search, collinearity_tolerance)?;
+    let args = FitArgs::new(reference, markers, weights, estimator)?;
     let job = args.job()?;
     let arrays = ExtractionArrays::new(py, job.count, job.batched)?;
     let (result, written) = arrays.fill(&settings, |out| {

@@ -94,24 +94,14 @@ const fn read_only(parameter: Parameter, number: u8, bytes: usize) -> Spec {
     )
 }
 
-/// A parameter any unit changes, its value as long as its EXAMINE reply (`bytes`).
-const fn unit(parameter: Parameter, number: u8, bytes: usize) -> Spec {
-    spec(
-        parameter,
-        number,
-        ReplyLen::Bytes(bytes),
-        Changeable::Unit(bytes),
-    )
-}
-
-/// A parameter only the master changes, its value as long as its EXAMINE reply (`bytes`).
-const fn master(parameter: Parameter, number: u8, bytes: usize) -> Spec {
-    spec(
-        parameter,
-        number,
-        ReplyLen::Bytes(bytes),
-        Changeable::Master(bytes),
-    )
+/// A parameter CHANGE VALUE takes (`change`), its EXAMINE reply as long as the value.
+const fn changeable(parameter: Parameter, number: u8, change: Changeable) -> Spec {
+    let bytes = match change {
+        Changeable::Unit(bytes) | Changeable::Master(bytes) => bytes,
+        // evaluated at compile time: the table does not build
+        Changeable::ReadOnly => panic!("a read-only parameter is a `read_only` row"),
+    };
+    spec(parameter, number, ReplyLen::Bytes(bytes), change)
 }
 
 /// The parameter table, in [`Parameter`] declaration order (checked at compile time).
@@ -119,35 +109,35 @@ const PARAMETERS: [Spec; 34] = [
     read_only(Parameter::Status, 0, 2),
     read_only(Parameter::SoftwareRevision, 1, 2),
     read_only(Parameter::CrystalSpeed, 2, 2),
-    unit(Parameter::PositionScaling, 3, 2),
-    unit(Parameter::FilterOnOff, 4, 2),
-    unit(Parameter::DcAlphaMin, 5, 14),
-    master(Parameter::MeasurementRateCount, 6, 2),
-    master(Parameter::MeasurementRate, 7, 2),
-    master(Parameter::DataReadyEnable, 8, 1),
-    master(Parameter::DataReadyChar, 9, 1),
+    changeable(Parameter::PositionScaling, 3, Changeable::Unit(2)),
+    changeable(Parameter::FilterOnOff, 4, Changeable::Unit(2)),
+    changeable(Parameter::DcAlphaMin, 5, Changeable::Unit(14)),
+    changeable(Parameter::MeasurementRateCount, 6, Changeable::Master(2)),
+    changeable(Parameter::MeasurementRate, 7, Changeable::Master(2)),
+    changeable(Parameter::DataReadyEnable, 8, Changeable::Master(1)),
+    changeable(Parameter::DataReadyChar, 9, Changeable::Master(1)),
     read_only(Parameter::ErrorCode, 10, 1),
-    unit(Parameter::ErrorDetectMask, 11, 1),
-    unit(Parameter::DcVm, 12, 14),
-    unit(Parameter::AlphaMax, 13, 14),
-    unit(Parameter::SuddenOutputChangeLock, 14, 1),
+    changeable(Parameter::ErrorDetectMask, 11, Changeable::Unit(1)),
+    changeable(Parameter::DcVm, 12, Changeable::Unit(14)),
+    changeable(Parameter::AlphaMax, 13, Changeable::Unit(14)),
+    changeable(Parameter::SuddenOutputChangeLock, 14, Changeable::Unit(1)),
     read_only(Parameter::ModelId, 15, 10),
     read_only(Parameter::ExpandedErrorCode, 16, 2),
-    unit(Parameter::XyzReferenceFrame, 17, 1),
-    unit(Parameter::TransmitterMode, 18, 1),
+    changeable(Parameter::XyzReferenceFrame, 17, Changeable::Unit(1)),
+    changeable(Parameter::TransmitterMode, 18, Changeable::Unit(1)),
     read_only(Parameter::AddressingMode, 19, 1),
-    unit(Parameter::LineFrequency, 20, 1),
+    changeable(Parameter::LineFrequency, 20, Changeable::Unit(1)),
     read_only(Parameter::FbbAddress, 21, 1),
-    unit(Parameter::Hemisphere, 22, 2),
-    unit(Parameter::AngleAlign2, 23, 6),
-    unit(Parameter::ReferenceFrame2, 24, 6),
+    changeable(Parameter::Hemisphere, 22, Changeable::Unit(2)),
+    changeable(Parameter::AngleAlign2, 23, Changeable::Unit(6)),
+    changeable(Parameter::ReferenceFrame2, 24, Changeable::Unit(6)),
     read_only(Parameter::BirdSerialNumber, 25, 2),
     read_only(Parameter::SensorSerialNumber, 26, 2),
     read_only(Parameter::TransmitterSerialNumber, 27, 2),
-    unit(Parameter::Metal, 28, 10),
-    master(Parameter::ReportRate, 29, 1),
-    unit(Parameter::HostResponseDelay, 32, 2),
-    master(Parameter::GroupMode, 35, 1),
+    changeable(Parameter::Metal, 28, Changeable::Unit(10)),
+    changeable(Parameter::ReportRate, 29, Changeable::Master(1)),
+    changeable(Parameter::HostResponseDelay, 32, Changeable::Unit(2)),
+    changeable(Parameter::GroupMode, 35, Changeable::Master(1)),
     spec(
         Parameter::FlockStatus,
         36,
