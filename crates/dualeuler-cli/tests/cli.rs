@@ -329,29 +329,24 @@ fn gimbal_on_the_virtual_clock_is_reproducible() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// `dualeuler angles FILE OPTIONS…` as parsed.
+fn angles_command(file: &std::path::Path, options: &[&str]) -> dualeuler_cli::cli::Cli {
+    use clap::Parser;
+    let head = ["dualeuler", "angles", file.to_str().unwrap()];
+    dualeuler_cli::cli::Cli::parse_from(head.iter().chain(options))
+}
+
 #[test]
 /// The `angles` command on the tiny fixture: its table against the scripted truth of the
 /// fixture (`tests/data/markers/truth.csv`, written by `tools/make_marker_fixtures.py`); a
 /// cluster of two markers exits with 2.
 fn angles_command_writes_the_table() {
-    use clap::Parser;
     let out = std::env::temp_dir().join(format!("dualeuler-angles-{}.csv", std::process::id()));
     let markers = root().join("tests/data/markers");
     let file = markers.join("tiny.trc");
-    let cli = dualeuler_cli::cli::Cli::parse_from([
-        "dualeuler",
-        "angles",
-        file.to_str().unwrap(),
-        "--shank",
-        "MM,LM,HF,TT",
-        "--foot",
-        "FT1,FT2,FT3,FT4",
-        "--landmarks",
-        "MM,LM,HF,TT",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    dualeuler_cli::cli::run(cli).unwrap();
+    let clusters = ["--shank", "MM,LM,HF,TT", "--foot", "FT1,FT2,FT3,FT4"];
+    let landmarks = ["--landmarks", "MM,LM,HF,TT", "--out", out.to_str().unwrap()];
+    dualeuler_cli::cli::run(angles_command(&file, &[&clusters[..], &landmarks].concat())).unwrap();
     let table = std::fs::read_to_string(&out).unwrap();
     std::fs::remove_file(out).unwrap();
     let truth = std::fs::read_to_string(markers.join("truth.csv")).unwrap();
@@ -375,15 +370,7 @@ fn angles_command_writes_the_table() {
             assert!((row[6 + k] - t[4 + k]).abs() < 5e-3, "{row:?} vs {t:?}");
         }
     }
-    let bad = dualeuler_cli::cli::Cli::parse_from([
-        "dualeuler",
-        "angles",
-        file.to_str().unwrap(),
-        "--shank",
-        "MM,LM,XX",
-        "--foot",
-        "FT1,FT2,FT3",
-    ]);
+    let bad = angles_command(&file, &["--shank", "MM,LM,XX", "--foot", "FT1,FT2,FT3"]);
     let e = dualeuler_cli::cli::run(bad).unwrap_err();
     assert_eq!(e.exit_code(), 2, "{e}");
 }

@@ -47,20 +47,24 @@ pub(crate) fn key_matrix<T: RealField + Copy>(s: &Matrix3<T>) -> Matrix4<T> {
     )
 }
 
-/// The column pairs of the 2×2 minors of [`minors4`], in its order.
-const MINOR_COLUMNS: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
-
-/// The 2×2 minors of rows 0–1 (`s`) and rows 2–3 (`c`) of a 4×4 matrix on the columns
-/// [`MINOR_COLUMNS`], the Laplace expansion shared by the determinant and the adjugate.
+/// The 2×2 minors of rows 0–1 (`s`) and rows 2–3 (`c`) of a 4×4 matrix, the Laplace expansion
+/// shared by the determinant and the adjugate.
 #[inline(always)]
 fn minors4<T: RealField + Copy>(a: &Matrix4<T>) -> ([T; 6], [T; 6]) {
-    let minor = |top: usize, (i, j): (usize, usize)| {
-        a[(top, i)] * a[(top + 1, j)] - a[(top + 1, i)] * a[(top, j)]
-    };
-    (
-        MINOR_COLUMNS.map(|pair| minor(0, pair)),
-        MINOR_COLUMNS.map(|pair| minor(2, pair)),
-    )
+    let m = |i, j| a[(i, j)];
+    let s0 = m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1);
+    let s1 = m(0, 0) * m(1, 2) - m(1, 0) * m(0, 2);
+    let s2 = m(0, 0) * m(1, 3) - m(1, 0) * m(0, 3);
+    let s3 = m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2);
+    let s4 = m(0, 1) * m(1, 3) - m(1, 1) * m(0, 3);
+    let s5 = m(0, 2) * m(1, 3) - m(1, 2) * m(0, 3);
+    let c5 = m(2, 2) * m(3, 3) - m(3, 2) * m(2, 3);
+    let c4 = m(2, 1) * m(3, 3) - m(3, 1) * m(2, 3);
+    let c3 = m(2, 1) * m(3, 2) - m(3, 1) * m(2, 2);
+    let c2 = m(2, 0) * m(3, 3) - m(3, 0) * m(2, 3);
+    let c1 = m(2, 0) * m(3, 2) - m(3, 0) * m(2, 2);
+    let c0 = m(2, 0) * m(3, 1) - m(3, 0) * m(2, 1);
+    ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5])
 }
 
 /// Determinant of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3.
@@ -70,30 +74,38 @@ fn determinant4<T: RealField + Copy>(a: &Matrix4<T>) -> T {
     s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
 }
 
-/// Row `k` of the adjugate of a 4×4 matrix pairs the three columns `j ≠ k` with these
-/// 2×2 minors of [`minors4`] (the same index into its `s` and its `c`).
-const ADJUGATE_COFACTORS: [([usize; 3], [usize; 3]); 4] = [
-    ([1, 2, 3], [5, 4, 3]),
-    ([0, 2, 3], [5, 2, 1]),
-    ([0, 1, 3], [4, 2, 0]),
-    ([0, 1, 2], [3, 1, 0]),
-];
-
 /// Adjugate of a 4×4 matrix by Laplace expansion in 2×2 minors of rows 0–1 and 2–3
-/// (`A · adj(A) = det(A) I`), as its four rows; the signs alternate `(−1)^(k+i)`.
+/// (`A · adj(A) = det(A) I`), as its four rows.
 #[inline(always)]
 fn adjugate4<T: RealField + Copy>(a: &Matrix4<T>) -> [Vector4<T>; 4] {
-    let (s, c) = minors4(a);
-    core::array::from_fn(|k| {
-        let (j, i) = ADJUGATE_COFACTORS[k];
-        // a[row, j₀] minor₀ − a[row, j₁] minor₁ + a[row, j₂] minor₂
-        let expand = |row: usize, minors: &[T; 6]| {
-            a[(row, j[0])] * minors[i[0]] - a[(row, j[1])] * minors[i[1]]
-                + a[(row, j[2])] * minors[i[2]]
-        };
-        let row = Vector4::new(expand(1, &c), -expand(0, &c), expand(3, &s), -expand(2, &s));
-        if k % 2 == 0 { row } else { -row }
-    })
+    let m = |i, j| a[(i, j)];
+    let ([s0, s1, s2, s3, s4, s5], [c0, c1, c2, c3, c4, c5]) = minors4(a);
+    [
+        Vector4::new(
+            m(1, 1) * c5 - m(1, 2) * c4 + m(1, 3) * c3,
+            -m(0, 1) * c5 + m(0, 2) * c4 - m(0, 3) * c3,
+            m(3, 1) * s5 - m(3, 2) * s4 + m(3, 3) * s3,
+            -m(2, 1) * s5 + m(2, 2) * s4 - m(2, 3) * s3,
+        ),
+        Vector4::new(
+            -m(1, 0) * c5 + m(1, 2) * c2 - m(1, 3) * c1,
+            m(0, 0) * c5 - m(0, 2) * c2 + m(0, 3) * c1,
+            -m(3, 0) * s5 + m(3, 2) * s2 - m(3, 3) * s1,
+            m(2, 0) * s5 - m(2, 2) * s2 + m(2, 3) * s1,
+        ),
+        Vector4::new(
+            m(1, 0) * c4 - m(1, 1) * c2 + m(1, 3) * c0,
+            -m(0, 0) * c4 + m(0, 1) * c2 - m(0, 3) * c0,
+            m(3, 0) * s4 - m(3, 1) * s2 + m(3, 3) * s0,
+            -m(2, 0) * s4 + m(2, 1) * s2 - m(2, 3) * s0,
+        ),
+        Vector4::new(
+            -m(1, 0) * c3 + m(1, 1) * c1 - m(1, 2) * c0,
+            m(0, 0) * c3 - m(0, 1) * c1 + m(0, 2) * c0,
+            -m(3, 0) * s3 + m(3, 1) * s1 - m(3, 2) * s0,
+            m(2, 0) * s3 - m(2, 1) * s1 + m(2, 2) * s0,
+        ),
+    ]
 }
 
 /// The characteristic polynomial `P(λ) = λ⁴ + c₂ λ² + c₁ λ + c₀` of a key matrix (trace 0).
