@@ -84,200 +84,60 @@ const fn spec(parameter: Parameter, number: u8, reply: ReplyLen, change: Changea
     }
 }
 
+/// A parameter whose EXAMINE reply is `bytes` long and which CHANGE VALUE does not take.
+const fn read_only(parameter: Parameter, number: u8, bytes: usize) -> Spec {
+    spec(
+        parameter,
+        number,
+        ReplyLen::Bytes(bytes),
+        Changeable::ReadOnly,
+    )
+}
+
+/// A parameter CHANGE VALUE takes (`change`), its EXAMINE reply as long as the value.
+const fn changeable(parameter: Parameter, number: u8, change: Changeable) -> Spec {
+    let bytes = match change {
+        Changeable::Unit(bytes) | Changeable::Master(bytes) => bytes,
+        // evaluated at compile time: the table does not build
+        Changeable::ReadOnly => panic!("a read-only parameter is a `read_only` row"),
+    };
+    spec(parameter, number, ReplyLen::Bytes(bytes), change)
+}
+
 /// The parameter table, in [`Parameter`] declaration order (checked at compile time).
 const PARAMETERS: [Spec; 34] = [
-    spec(
-        Parameter::Status,
-        0,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::SoftwareRevision,
-        1,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::CrystalSpeed,
-        2,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::PositionScaling,
-        3,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::FilterOnOff,
-        4,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::DcAlphaMin,
-        5,
-        ReplyLen::Bytes(14),
-        Changeable::Unit(14),
-    ),
-    spec(
-        Parameter::MeasurementRateCount,
-        6,
-        ReplyLen::Bytes(2),
-        Changeable::Master(2),
-    ),
-    spec(
-        Parameter::MeasurementRate,
-        7,
-        ReplyLen::Bytes(2),
-        Changeable::Master(2),
-    ),
-    spec(
-        Parameter::DataReadyEnable,
-        8,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
-    spec(
-        Parameter::DataReadyChar,
-        9,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
-    spec(
-        Parameter::ErrorCode,
-        10,
-        ReplyLen::Bytes(1),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::ErrorDetectMask,
-        11,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::DcVm,
-        12,
-        ReplyLen::Bytes(14),
-        Changeable::Unit(14),
-    ),
-    spec(
-        Parameter::AlphaMax,
-        13,
-        ReplyLen::Bytes(14),
-        Changeable::Unit(14),
-    ),
-    spec(
-        Parameter::SuddenOutputChangeLock,
-        14,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::ModelId,
-        15,
-        ReplyLen::Bytes(10),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::ExpandedErrorCode,
-        16,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::XyzReferenceFrame,
-        17,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::TransmitterMode,
-        18,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::AddressingMode,
-        19,
-        ReplyLen::Bytes(1),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::LineFrequency,
-        20,
-        ReplyLen::Bytes(1),
-        Changeable::Unit(1),
-    ),
-    spec(
-        Parameter::FbbAddress,
-        21,
-        ReplyLen::Bytes(1),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::Hemisphere,
-        22,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::AngleAlign2,
-        23,
-        ReplyLen::Bytes(6),
-        Changeable::Unit(6),
-    ),
-    spec(
-        Parameter::ReferenceFrame2,
-        24,
-        ReplyLen::Bytes(6),
-        Changeable::Unit(6),
-    ),
-    spec(
-        Parameter::BirdSerialNumber,
-        25,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::SensorSerialNumber,
-        26,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::TransmitterSerialNumber,
-        27,
-        ReplyLen::Bytes(2),
-        Changeable::ReadOnly,
-    ),
-    spec(
-        Parameter::Metal,
-        28,
-        ReplyLen::Bytes(10),
-        Changeable::Unit(10),
-    ),
-    spec(
-        Parameter::ReportRate,
-        29,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
-    spec(
-        Parameter::HostResponseDelay,
-        32,
-        ReplyLen::Bytes(2),
-        Changeable::Unit(2),
-    ),
-    spec(
-        Parameter::GroupMode,
-        35,
-        ReplyLen::Bytes(1),
-        Changeable::Master(1),
-    ),
+    read_only(Parameter::Status, 0, 2),
+    read_only(Parameter::SoftwareRevision, 1, 2),
+    read_only(Parameter::CrystalSpeed, 2, 2),
+    changeable(Parameter::PositionScaling, 3, Changeable::Unit(2)),
+    changeable(Parameter::FilterOnOff, 4, Changeable::Unit(2)),
+    changeable(Parameter::DcAlphaMin, 5, Changeable::Unit(14)),
+    changeable(Parameter::MeasurementRateCount, 6, Changeable::Master(2)),
+    changeable(Parameter::MeasurementRate, 7, Changeable::Master(2)),
+    changeable(Parameter::DataReadyEnable, 8, Changeable::Master(1)),
+    changeable(Parameter::DataReadyChar, 9, Changeable::Master(1)),
+    read_only(Parameter::ErrorCode, 10, 1),
+    changeable(Parameter::ErrorDetectMask, 11, Changeable::Unit(1)),
+    changeable(Parameter::DcVm, 12, Changeable::Unit(14)),
+    changeable(Parameter::AlphaMax, 13, Changeable::Unit(14)),
+    changeable(Parameter::SuddenOutputChangeLock, 14, Changeable::Unit(1)),
+    read_only(Parameter::ModelId, 15, 10),
+    read_only(Parameter::ExpandedErrorCode, 16, 2),
+    changeable(Parameter::XyzReferenceFrame, 17, Changeable::Unit(1)),
+    changeable(Parameter::TransmitterMode, 18, Changeable::Unit(1)),
+    read_only(Parameter::AddressingMode, 19, 1),
+    changeable(Parameter::LineFrequency, 20, Changeable::Unit(1)),
+    read_only(Parameter::FbbAddress, 21, 1),
+    changeable(Parameter::Hemisphere, 22, Changeable::Unit(2)),
+    changeable(Parameter::AngleAlign2, 23, Changeable::Unit(6)),
+    changeable(Parameter::ReferenceFrame2, 24, Changeable::Unit(6)),
+    read_only(Parameter::BirdSerialNumber, 25, 2),
+    read_only(Parameter::SensorSerialNumber, 26, 2),
+    read_only(Parameter::TransmitterSerialNumber, 27, 2),
+    changeable(Parameter::Metal, 28, Changeable::Unit(10)),
+    changeable(Parameter::ReportRate, 29, Changeable::Master(1)),
+    changeable(Parameter::HostResponseDelay, 32, Changeable::Unit(2)),
+    changeable(Parameter::GroupMode, 35, Changeable::Master(1)),
     spec(
         Parameter::FlockStatus,
         36,
