@@ -23,6 +23,7 @@ pub mod pivot;
 pub mod spline;
 pub mod sqp;
 pub mod table;
+pub mod trial;
 
 #[cfg(test)]
 mod tests {

@@ -1,19 +1,5 @@
-//! Marker data from optical motion capture: C3D, TRC and CSV readers into one [`MarkerTrial`],
-//! and the dual Euler angles of the foot relative to the shank for a whole trial.
-//!
-//! # Readers
-//!
-//! * [`read_c3d`]: C3D through the `c3dio` crate (integer and float storage, Intel, DEC and
-//!   SGI processors). A point whose residual word is negative is missing (C3D spec); only the
-//!   first `POINT:USED` labels are kept; `POINT:UNITS` `m`, `cm` or `mm` are converted to mm.
-//! * [`read_trc`]: OpenSim/Motion Analysis TRC (tab-separated; the `Units` field converts to
-//!   mm; empty fields are missing).
-//! * [`read_csv`]: a plain table `time_s,NAME_x,NAME_y,NAME_z,…` in mm (the first column may be
-//!   omitted; then the rate must be given); empty, `NaN` or `nan` fields are missing.
-//!
-//! All give frames × markers points in mm with NaN for missing coordinates.
-//!
-//! # Foot relative to shank
+//! The dual Euler angles of the foot relative to the shank for a whole marker [`Trial`]
+//! (read by [`crate::trial`]).
 //!
 //! [`foot_relative_to_shank`] takes user-named shank and foot markers (clusters, landmarks, or
 //! both). At the reference frame (the first frame where every named marker is present, or one
@@ -27,8 +13,6 @@
 //! reported. Frames where either cluster has fewer than three markers, or a degenerate fit,
 //! are invalid: NaN in the output with [`RelativeRow::valid`] false, never a guess.
 
-use std::path::Path;
-
 use dualeuler_core::{
     DualEulerAngles, DualEulerExtraction, ExtractOptions, FitError, Sequence, extract_batch,
 };
@@ -37,44 +21,14 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaterni
 use crate::anatomy::{AnatomyError, ShankLandmarks, Side, shank_frame};
 use crate::estimator::Estimator;
 use crate::table::dual_angle_cells;
+use crate::trial::{Trial, TrialError};
 
-/// Why marker data could not be read or processed.
+/// Why a trial's markers could not be processed.
 #[derive(Debug, thiserror::Error)]
 pub enum MarkerError {
-    /// Reading a file.
-    #[error("{path}: {error}")]
-    Io {
-        /// The file.
-        path: String,
-        /// What went wrong.
-        #[source]
-        error: std::io::Error,
-    },
-    /// The C3D library rejected the file.
-    #[error("C3D: {0}")]
-    C3d(String),
-    /// A text file (TRC, CSV) is malformed.
-    #[error("{format} line {line}: {message}")]
-    Parse {
-        /// The format.
-        format: &'static str,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
-    /// Units other than m, cm, mm.
-    #[error("unsupported point units {0:?} (m, cm, mm)")]
-    Units(String),
-    /// The file's extension is not .c3d, .trc or .csv.
-    #[error("{0}: not a .c3d, .trc or .csv file")]
-    UnknownFormat(String),
-    /// The sampling rate is missing or not positive.
-    #[error("sampling rate {0} Hz is not positive")]
-    Rate(f64),
     /// A named marker is not in the trial.
-    #[error("marker {0:?} is not in the trial")]
-    UnknownMarker(String),
+    #[error(transparent)]
+    Label(#[from] TrialError),
     /// Fewer than three markers named for a segment.
     #[error("{segment}: {got} markers named, at least 3 needed")]
     TooFewMarkers {
@@ -106,289 +60,6 @@ pub enum MarkerError {
     /// The dual Euler extraction.
     #[error("dual Euler extraction: {0}")]
     Extract(String),
-}
-
-/// Marker trajectories of one trial.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MarkerTrial {
-    /// Sampling rate, Hz.
-    pub rate_hz: f64,
-    /// Marker labels (trimmed).
-    pub labels: Vec<String>,
-    /// `frames × markers` points, frame-major, in mm; NaN coordinates mark missing markers.
-    pub points: Vec<Vector3<f64>>,
-}
-
-impl MarkerTrial {
-    /// The number of frames.
-    #[must_use]
-    pub fn frames(&self) -> usize {
-        self.points
-            .len()
-            .checked_div(self.labels.len())
-            .unwrap_or(0)
-    }
-
-    /// The index of a label.
-    #[must_use]
-    pub fn index(&self, label: &str) -> Option<usize> {
-        self.labels.iter().position(|l| l == label)
-    }
-
-    /// Marker `marker` at `frame` (NaN if missing).
-    #[must_use]
-    pub fn point(&self, frame: usize, marker: usize) -> Vector3<f64> {
-        self.points[frame * self.labels.len() + marker]
-    }
-
-    /// Reads a file by its extension (`.c3d`, `.trc`, `.csv`); `csv_rate_hz` is used for CSV
-    /// files without a time column.
-    ///
-    /// # Errors
-    ///
-    /// [`MarkerError::Io`], [`MarkerError::UnknownFormat`] and those of the readers.
-    pub fn load(path: &Path, csv_rate_hz: Option<f64>) -> Result<Self, MarkerError> {
-        let read = || {
-            std::fs::read(path).map_err(|error| MarkerError::Io {
-                path: path.display().to_string(),
-                error,
-            })
-        };
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("c3d") => read_c3d(&read()?),
-            Some("trc") => read_trc(&String::from_utf8_lossy(&read()?)),
-            Some("csv") => read_csv(&String::from_utf8_lossy(&read()?), csv_rate_hz),
-            _ => Err(MarkerError::UnknownFormat(path.display().to_string())),
-        }
-    }
-}
-
-fn mm_per_unit(units: &str) -> Result<f64, MarkerError> {
-    match units.trim().to_ascii_lowercase().as_str() {
-        "mm" | "" => Ok(1.0),
-        "cm" => Ok(10.0),
-        "m" => Ok(1000.0),
-        _ => Err(MarkerError::Units(units.trim().to_string())),
-    }
-}
-
-fn check_rate(rate_hz: f64) -> Result<f64, MarkerError> {
-    if rate_hz.is_finite() && rate_hz > 0.0 {
-        Ok(rate_hz)
-    } else {
-        Err(MarkerError::Rate(rate_hz))
-    }
-}
-
-/// Reads a C3D file's points.
-///
-/// # Errors
-///
-/// [`MarkerError::C3d`] for a file the library rejects, [`MarkerError::Units`],
-/// [`MarkerError::Rate`].
-pub fn read_c3d(bytes: &[u8]) -> Result<MarkerTrial, MarkerError> {
-    // the library indexes slices from header fields; a malformed file must not panic here
-    let parsed = std::panic::catch_unwind(|| {
-        c3dio::C3d::from_bytes(bytes).map_err(|e| MarkerError::C3d(format!("{e:?}")))
-    })
-    .map_err(|_| MarkerError::C3d("malformed file (the parser gave up)".into()))??;
-    let p = &parsed.points;
-    let units: String = p.units.iter().collect();
-    let scale = mm_per_unit(units.trim_matches(char::from(0)))?;
-    let rate_hz = check_rate(f64::from(p.frame_rate))?;
-    let (frames, markers) = (p.rows(), p.cols());
-    let labels: Vec<String> = (0..markers)
-        .map(|j| {
-            p.labels
-                .get(j)
-                .map_or_else(|| format!("POINT{}", j + 1), |l| l.trim().to_string())
-        })
-        .collect();
-    let mut points = Vec::with_capacity(frames * markers);
-    for i in 0..frames {
-        for j in 0..markers {
-            let m = &p[(i, j)];
-            let v = Vector3::new(m[0], m[1], m[2]).map(f64::from) * scale;
-            let missing = m.residual < 0.0 || !v.iter().all(|c| c.is_finite());
-            points.push(if missing {
-                Vector3::repeat(f64::NAN)
-            } else {
-                v
-            });
-        }
-    }
-    Ok(MarkerTrial {
-        rate_hz,
-        labels,
-        points,
-    })
-}
-
-fn parse_value(field: &str) -> Option<f64> {
-    let f = field.trim();
-    if f.is_empty() || f.eq_ignore_ascii_case("nan") {
-        return Some(f64::NAN);
-    }
-    f.parse().ok()
-}
-
-/// Reads a TRC file.
-///
-/// # Errors
-///
-/// [`MarkerError::Parse`] with the line, [`MarkerError::Units`], [`MarkerError::Rate`].
-pub fn read_trc(text: &str) -> Result<MarkerTrial, MarkerError> {
-    let bad = |line: usize, message: &str| MarkerError::Parse {
-        format: "TRC",
-        line,
-        message: message.to_string(),
-    };
-    let lines: Vec<&str> = text.lines().collect();
-    if lines.len() < 5 || !lines[0].starts_with("PathFileType") {
-        return Err(bad(1, "not a TRC file (no PathFileType line)"));
-    }
-    // some writers pad the header with extra tabs: its fields never contain blanks
-    let keys: Vec<&str> = lines[1].split_whitespace().collect();
-    let values: Vec<&str> = lines[2].split_whitespace().collect();
-    let field = |name: &str| {
-        keys.iter()
-            .position(|k| *k == name)
-            .and_then(|i| values.get(i))
-            .copied()
-            .ok_or_else(|| bad(3, &format!("no {name} field")))
-    };
-    let rate_hz: f64 = field("DataRate")?
-        .parse()
-        .map_err(|_| bad(3, "bad DataRate"))?;
-    let rate_hz = check_rate(rate_hz)?;
-    let scale = mm_per_unit(field("Units")?)?;
-    let n_markers: usize = field("NumMarkers")?
-        .parse()
-        .map_err(|_| bad(3, "bad NumMarkers"))?;
-    let labels: Vec<String> = lines[3]
-        .split('\t')
-        .skip(2)
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .map(String::from)
-        .collect();
-    if labels.len() != n_markers {
-        return Err(bad(
-            4,
-            &format!("{} labels, NumMarkers says {n_markers}", labels.len()),
-        ));
-    }
-    let mut points = Vec::new();
-    for (i, line) in lines.iter().enumerate().skip(5) {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split('\t').collect();
-        if fields.len() > 2 + 3 * n_markers + 1 {
-            return Err(bad(i + 1, "more fields than markers"));
-        }
-        for j in 0..n_markers {
-            let mut v = Vector3::repeat(f64::NAN);
-            for c in 0..3 {
-                let f = fields.get(2 + 3 * j + c).copied().unwrap_or("");
-                v[c] = parse_value(f).ok_or_else(|| bad(i + 1, &format!("bad number {f:?}")))?;
-            }
-            if v.iter().any(|c| c.is_nan()) {
-                v = Vector3::repeat(f64::NAN);
-            }
-            points.push(v * scale);
-        }
-    }
-    Ok(MarkerTrial {
-        rate_hz,
-        labels,
-        points,
-    })
-}
-
-/// Reads a CSV table `time_s,NAME_x,NAME_y,NAME_z,…` (mm). Without a leading time column
-/// `rate_hz` is required; with one, the rate is `1 / (mean time step)`.
-///
-/// # Errors
-///
-/// [`MarkerError::Parse`] with the line, [`MarkerError::Rate`].
-pub fn read_csv(text: &str, rate_hz: Option<f64>) -> Result<MarkerTrial, MarkerError> {
-    let bad = |line: usize, message: &str| MarkerError::Parse {
-        format: "CSV",
-        line,
-        message: message.to_string(),
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines.next().ok_or_else(|| bad(1, "empty file"))?;
-    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
-    let timed = columns
-        .first()
-        .is_some_and(|c| c.eq_ignore_ascii_case("time_s") || c.eq_ignore_ascii_case("time"));
-    let coords = &columns[usize::from(timed)..];
-    if coords.is_empty() || !coords.len().is_multiple_of(3) {
-        return Err(bad(1, "coordinate columns must come in x, y, z triplets"));
-    }
-    let mut labels = Vec::new();
-    for triplet in coords.chunks(3) {
-        let mut name = None;
-        for (c, axis) in triplet.iter().zip(["x", "y", "z"]) {
-            let n = c
-                .len()
-                .checked_sub(2)
-                .filter(|&k| c.is_char_boundary(k))
-                .map(|k| (&c[..k], &c[k..]))
-                .filter(|(_, s)| s.eq_ignore_ascii_case(&format!("_{axis}")))
-                .map(|(n, _)| n)
-                .ok_or_else(|| bad(1, &format!("column {c:?} is not NAME_{axis}")))?;
-            if name.is_some_and(|m| m != n) {
-                return Err(bad(1, &format!("column {c:?} breaks the triplet")));
-            }
-            name = Some(n);
-        }
-        labels.push(name.unwrap_or_default().to_string());
-    }
-    let (mut points, mut times) = (Vec::new(), Vec::new());
-    for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != columns.len() {
-            return Err(bad(
-                i + 1,
-                &format!("{} fields, header has {}", fields.len(), columns.len()),
-            ));
-        }
-        let values = fields
-            .iter()
-            .map(|f| parse_value(f).ok_or_else(|| bad(i + 1, &format!("bad number {f:?}"))))
-            .collect::<Result<Vec<f64>, _>>()?;
-        if timed {
-            times.push(values[0]);
-        }
-        for c in values[usize::from(timed)..].chunks(3) {
-            let v = Vector3::new(c[0], c[1], c[2]);
-            points.push(if v.iter().any(|x| x.is_nan()) {
-                Vector3::repeat(f64::NAN)
-            } else {
-                v
-            });
-        }
-    }
-    let rate_hz = match (rate_hz, times.as_slice()) {
-        (Some(r), _) => r,
-        (None, [first, .., last]) => (times.len() - 1) as f64 / (last - first),
-        (None, _) => f64::NAN,
-    };
-    Ok(MarkerTrial {
-        rate_hz: check_rate(rate_hz)?,
-        labels,
-        points,
-    })
 }
 
 /// How the anatomical frame (the shank frame, which the foot frame equals at the reference
@@ -493,7 +164,7 @@ struct ClusterFits {
 }
 
 fn fit_cluster(
-    trial: &MarkerTrial,
+    trial: &Trial,
     columns: &[usize],
     reference_frame: usize,
     estimator: &Estimator,
@@ -530,11 +201,11 @@ fn fit_cluster(
 ///
 /// # Errors
 ///
-/// [`MarkerError::UnknownMarker`], [`MarkerError::TooFewMarkers`],
+/// [`MarkerError::Label`], [`MarkerError::TooFewMarkers`],
 /// [`MarkerError::NoReferenceFrame`], [`MarkerError::ReferenceOutOfRange`],
 /// [`MarkerError::Fit`], [`MarkerError::Anatomy`], [`MarkerError::Extract`].
 pub fn foot_relative_to_shank(
-    trial: &MarkerTrial,
+    trial: &Trial,
     shank: &[&str],
     foot: &[&str],
     options: &RelativeOptions,
@@ -548,11 +219,7 @@ pub fn foot_relative_to_shank(
         }
         names
             .iter()
-            .map(|n| {
-                trial
-                    .index(n)
-                    .ok_or_else(|| MarkerError::UnknownMarker(n.to_string()))
-            })
+            .map(|n| trial.index(n).map_err(MarkerError::from))
             .collect()
     };
     let (s_cols, f_cols) = (columns(shank, "shank")?, columns(foot, "foot")?);
@@ -563,11 +230,7 @@ pub fn foot_relative_to_shank(
     };
     let a_cols: Vec<usize> = frame_labels
         .iter()
-        .map(|n| {
-            trial
-                .index(n)
-                .ok_or_else(|| MarkerError::UnknownMarker(n.to_string()))
-        })
+        .map(|n| trial.index(n).map_err(MarkerError::from))
         .collect::<Result<_, _>>()?;
     let frames = trial.frames();
     let complete = |i: usize| {
@@ -655,7 +318,7 @@ pub fn foot_relative_to_shank(
     let mut rows: Vec<RelativeRow> = (0..frames)
         .map(|i| RelativeRow {
             frame: i,
-            time_s: i as f64 / trial.rate_hz,
+            time_s: trial.time_s[i],
             valid: false,
             angles_deg: nan,
             displacements_mm: nan,

@@ -1,14 +1,15 @@
-//! Marker readers on small committed files (written by tools/make_marker_fixtures.py with
-//! ezc3d) and on the real third-party trials in ../shared/data, checked against ezc3d's values.
+//! The foot relative to the shank on small committed files (written by
+//! tools/make_marker_fixtures.py with ezc3d, scripted truth) and on the real third-party trials
+//! in ../shared/data (rigid clusters, Vicon's own ankle angles). The readers: tests/trial.rs.
 
 use std::path::{Path, PathBuf};
 
 use dualeuler::anatomy::Side;
 use dualeuler::estimator::Estimator;
 use dualeuler::markers::{
-    MarkerError, MarkerTrial, RelativeMotion, RelativeOptions, RelativeRow, SegmentFrame,
-    foot_relative_to_shank, read_c3d, read_csv, read_trc,
+    MarkerError, RelativeMotion, RelativeOptions, RelativeRow, SegmentFrame, foot_relative_to_shank,
 };
+use dualeuler::trial::{Trial, TrialError};
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -29,43 +30,11 @@ fn shared(rel: &str) -> PathBuf {
     p
 }
 
-fn load(p: &Path) -> MarkerTrial {
-    MarkerTrial::load(p, None).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+fn load(p: &Path) -> Trial {
+    Trial::load(p, None).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
 const TINY_LABELS: [&str; 8] = ["MM", "LM", "HF", "TT", "FT1", "FT2", "FT3", "FT4"];
-
-fn missing(v: &nalgebra::Vector3<f64>) -> bool {
-    v.iter().all(|c| c.is_nan())
-}
-
-#[test]
-fn tiny_trial_reads_the_same_from_c3d_trc_and_csv() {
-    let c3d = load(&fixture("tiny.c3d"));
-    let trc = load(&fixture("tiny.trc"));
-    let csv = load(&fixture("tiny.csv"));
-    for t in [&c3d, &trc, &csv] {
-        assert_eq!(t.labels, TINY_LABELS);
-        assert_eq!(t.frames(), 40);
-        assert!((t.rate_hz - 100.0).abs() < 1e-9, "{}", t.rate_hz);
-        // the gaps: FT2 in frames 10-14, FT1 and FT3 in frame 30
-        for i in 0..40 {
-            for j in 0..8 {
-                let gap = (j == 5 && (10..15).contains(&i)) || (i == 30 && (j == 4 || j == 6));
-                assert_eq!(missing(&t.point(i, j)), gap, "frame {i} marker {j}");
-            }
-        }
-    }
-    // the C3D is in metres (float32): converted to mm, equal to the text files' 1e-5 mm
-    for (a, b) in c3d.points.iter().zip(&trc.points) {
-        if !missing(a) {
-            assert!((a - b).norm() < 2e-3, "{a} vs {b}");
-        }
-    }
-    for (a, b) in trc.points.iter().zip(&csv.points) {
-        assert!(a == b || (missing(a) && missing(b)), "{a} vs {b}");
-    }
-}
 
 fn truth() -> Vec<[f64; 6]> {
     std::fs::read_to_string(fixture("truth.csv"))
@@ -79,7 +48,7 @@ fn truth() -> Vec<[f64; 6]> {
         .collect()
 }
 
-fn tiny_motion(trial: &MarkerTrial) -> RelativeMotion {
+fn tiny_motion(trial: &Trial) -> RelativeMotion {
     let options = RelativeOptions {
         reference_frame: None,
         frame: SegmentFrame::Landmarks {
@@ -136,56 +105,7 @@ fn foot_relative_to_shank_recovers_the_scripted_dual_euler_angles_with_gaps() {
 }
 
 #[test]
-fn bad_marker_input_is_a_typed_error() {
-    assert!(matches!(
-        read_c3d(b"not a c3d file at all"),
-        Err(MarkerError::C3d(_))
-    ));
-    let tiny = std::fs::read(fixture("tiny.c3d")).unwrap();
-    assert!(read_c3d(&tiny[..700]).is_err());
-    // corrupted header and parameter fields: an error, never a panic out of the reader
-    for (at, value) in [
-        (0, 200u8),
-        (2, 0xff),
-        (3, 0xff),
-        (16, 0x7f),
-        (512 + 2, 0xff),
-        (522, 0x7f),
-    ] {
-        let mut bad = tiny.clone();
-        bad[at] = value;
-        if let Ok(t) = read_c3d(&bad) {
-            assert!(t.points.len() == t.frames() * t.labels.len());
-        }
-    }
-    assert!(matches!(
-        read_trc("hello\n"),
-        Err(MarkerError::Parse { line: 1, .. })
-    ));
-    let trc = std::fs::read_to_string(fixture("tiny.trc")).unwrap();
-    assert!(matches!(
-        read_trc(&trc.replace("\tmm\t", "\tfurlong\t")),
-        Err(MarkerError::Units(_))
-    ));
-    let broken: String = trc.lines().take(8).collect::<Vec<_>>().join("\n") + "\n9\t0.08\tabc\n";
-    assert!(matches!(
-        read_trc(&broken),
-        Err(MarkerError::Parse { line: 9, .. })
-    ));
-    assert!(matches!(
-        read_csv("a_x,a_y\n", None),
-        Err(MarkerError::Parse { line: 1, .. })
-    ));
-    assert!(matches!(
-        read_csv("a_x,a_y,a_z\n1,2,3\n", None),
-        Err(MarkerError::Rate(_))
-    ));
-    assert_eq!(
-        read_csv("a_x,a_y,a_z\n1,2,3\n", Some(50.0))
-            .unwrap()
-            .frames(),
-        1
-    );
+fn bad_segment_input_is_a_typed_error() {
     let trial = load(&fixture("tiny.csv"));
     let options = RelativeOptions {
         reference_frame: Some(30),
@@ -221,39 +141,10 @@ fn bad_marker_input_is_a_typed_error() {
         Err(MarkerError::TooFewMarkers { .. })
     ));
     assert!(
-        matches!(run(&TINY_LABELS[..4], &["FT1", "FT2", "XX"], &first), Err(MarkerError::UnknownMarker(m)) if m == "XX")
+        matches!(run(&TINY_LABELS[..4], &["FT1", "FT2", "FT5"], &first),
+            Err(MarkerError::Label(TrialError::UnknownLabel { label, nearest }))
+                if label == "FT5" && nearest.len() == 3 && nearest.iter().all(|n| n.starts_with("FT")))
     );
-    assert!(matches!(
-        MarkerTrial::load(Path::new("trial.xyz"), None),
-        Err(MarkerError::UnknownFormat(_))
-    ));
-}
-
-/// Checks our C3D reader against ezc3d's values in a golden file.
-fn check_golden(golden: &str, trial: &MarkerTrial) -> usize {
-    let text = std::fs::read_to_string(fixture(golden)).unwrap();
-    let mut n = 0;
-    for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let frame: usize = f[0].parse().unwrap();
-        let j = trial
-            .index(f[1])
-            .unwrap_or_else(|| panic!("{golden}: no {}", f[1]));
-        let want: Vec<f64> = f[2..5].iter().map(|v| v.parse().unwrap()).collect();
-        let got = trial.point(frame, j);
-        for c in 0..3 {
-            if want[c].is_nan() {
-                assert!(got[c].is_nan(), "{golden} {line}");
-            } else {
-                assert!(
-                    (got[c] - want[c]).abs() < 1e-3,
-                    "{golden} {line}: got {got}"
-                );
-            }
-        }
-        n += 1;
-    }
-    n
 }
 
 /// max − min of the first angle (°) over `rows`; NaN angles are passed over, as by `f64::max`.
@@ -278,7 +169,6 @@ fn functional_walk_cluster_is_rigid_and_our_dorsiflexion_follows_vicons() {
     let trial = load(&shared("BTKData/FunctionalWalk.c3d"));
     assert!((trial.rate_hz - 120.0).abs() < 1e-6);
     assert_eq!(trial.frames(), 438);
-    assert!(check_golden("golden_FunctionalWalk.csv", &trial) >= 30);
     let shank = ["LT01", "LT02", "LT03", "LT04", "LT05"];
     let foot = ["LHEE", "LTOE", "LANK"];
     // Vicon's own tibia frame (virtual points LTIO origin, LTIA anterior, LTIP proximal) at
@@ -331,7 +221,6 @@ fn eb015pr_shank_and_foot_triads() {
     let trial = load(&shared("c3d.org/Eb015pr.c3d"));
     assert!((trial.rate_hz - 50.0).abs() < 1e-6);
     assert_eq!((trial.frames(), trial.labels.len()), (450, 26));
-    assert!(check_golden("golden_Eb015pr.csv", &trial) >= 20);
     let options = RelativeOptions {
         reference_frame: None,
         frame: SegmentFrame::LabAxes {
@@ -365,7 +254,6 @@ fn eb015pr_shank_and_foot_triads() {
 fn qualisys_isb_landmarks_give_a_right_shank_frame() {
     let trial = load(&shared("ezc3d-testFiles/Qualisys.c3d"));
     assert!((trial.rate_hz - 200.0).abs() < 1e-6);
-    assert!(check_golden("golden_Qualisys.csv", &trial) >= 15);
     // MM = TAM, LM = FAL, HF = FAX, TT = TTC (Section 3.3 with ISB names)
     let shank = ["R_TAM", "R_FAL", "R_FAX", "R_TTC"];
     let options = RelativeOptions {
@@ -449,19 +337,5 @@ fn opensim_trcs_read_and_give_rigid_shank_clusters() {
         eprintln!("{file}: median shank fit rms {rms:.2} mm, θz range {range:.1}°");
         assert!(rms < 2.0, "{file}: {rms}");
         assert!((5.0..90.0).contains(&range), "{file}: {range}");
-    }
-}
-
-#[test]
-fn vicon_plug_in_gait_c3d_matches_ezc3d() {
-    for (rel, golden, frames) in [
-        ("pyCGM/Movement_trial.c3d", "golden_Movement_trial.csv", 323),
-        ("BTKData/PiG_Motion-FlatFoot-Full.c3d", "", 315),
-    ] {
-        let trial = load(&shared(rel));
-        assert_eq!(trial.frames(), frames, "{rel}");
-        if !golden.is_empty() {
-            assert!(check_golden(golden, &trial) >= 15);
-        }
     }
 }

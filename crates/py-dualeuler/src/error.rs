@@ -51,6 +51,12 @@ create_exception!(
 );
 create_exception!(
     dualeuler._core,
+    TrialError,
+    DualEulerError,
+    "A marker file is truncated, corrupt, not of its format, or has unsupported units or rate."
+);
+create_exception!(
+    dualeuler._core,
     FitWarning,
     PyUserWarning,
     "Issued once per fit call when frames of a batch could not be fitted (they are flagged)."

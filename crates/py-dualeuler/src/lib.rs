@@ -2,7 +2,7 @@
 //!
 //! The files mirror the Python surface: [`dual`] (`Dual`), [`kinematics`] (`compose`,
 //! `dual_matrix`, `rigid_motion`, `screw_axis`), [`extraction`] (`extract`, `Extraction`),
-//! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`fob`] (`dualeuler.fob`:
+//! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`trial`] (`read_trial`, `Trial`), [`fob`] (`dualeuler.fob`:
 //! the Flock of Birds driver), [`command`] (`main`: the `dualeuler` command line),
 //! [`convert`] (array-likes in and out) and [`error`] (the exception classes). Binding decisions: `README.md`.
 
@@ -17,6 +17,7 @@ mod fit;
 mod fob;
 mod kinematics;
 mod pipeline;
+mod trial;
 
 /// Dual Euler angles (Ying & Kim, J. Biomech. 35 (2002)): the compiled core of ``dualeuler``.
 #[pymodule]
@@ -37,12 +38,14 @@ mod _core {
     use crate::kinematics::{compose_py, dual_matrix_py, rigid_motion_py, screw_axis_py};
     #[pymodule_export]
     use crate::pipeline::dual_euler_angles_py;
+    #[pymodule_export]
+    use crate::trial::{Trial, read_trial_py};
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         use crate::error::{
             DualEulerError, FitError, FitWarning, GimbalLockWarning, NonFiniteError, RotationError,
-            SequenceError, ShapeError,
+            SequenceError, ShapeError, TrialError,
         };
         let py = m.py();
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -60,6 +63,7 @@ mod _core {
         m.add("SequenceError", py.get_type::<SequenceError>())?;
         m.add("RotationError", py.get_type::<RotationError>())?;
         m.add("FitError", py.get_type::<FitError>())?;
+        m.add("TrialError", py.get_type::<TrialError>())?;
         m.add("GimbalLockWarning", py.get_type::<GimbalLockWarning>())?;
         m.add("FitWarning", py.get_type::<FitWarning>())?;
         m.add("FlockError", py.get_type::<crate::fob::FlockError>())?;

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use dualeuler::estimator::Estimator;
 use dualeuler::markers;
+use dualeuler::trial::Trial;
 
 use super::CliError;
 
@@ -59,7 +60,10 @@ pub(super) fn run_angles(args: &AnglesArgs) -> Result<(), CliError> {
         path: args.file.clone(),
         source,
     };
-    let trial = markers::MarkerTrial::load(&args.file, args.rate).map_err(marker_error)?;
+    let trial = Trial::load(&args.file, args.rate).map_err(|source| CliError::Trial {
+        path: args.file.clone(),
+        source,
+    })?;
     let frame = if !args.landmarks.is_empty() {
         let labels: [String; 4] = args.landmarks.clone().try_into().map_err(|_| {
             CliError::Argument("--landmarks takes four markers: MM,LM,HF,TT".into())

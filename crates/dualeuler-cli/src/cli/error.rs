@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use dualeuler::markers;
+use dualeuler::trial::TrialError;
 use dualeuler_studies::ankle;
 use dualeuler_studies::gimbal::GimbalError;
 
@@ -39,7 +40,15 @@ pub enum CliError {
     /// The figures could not be drawn (the CSV was written unless the error says otherwise).
     #[error("figures: {0}")]
     Figures(#[source] figures::FigureError),
-    /// A marker file or its analysis failed.
+    /// A marker file could not be read.
+    #[error("{}: {source}", .path.display())]
+    Trial {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: TrialError,
+    },
+    /// A marker trial's analysis failed.
     #[error("{}: {source}", .path.display())]
     Markers {
         /// The file.
@@ -75,14 +84,9 @@ impl CliError {
             ) => 3,
             Self::Ankle(_) => 5,
             Self::Figures(_) => 6,
+            Self::Trial { .. } => 3,
             Self::Markers { source, .. } => match source {
-                markers::MarkerError::Io { .. }
-                | markers::MarkerError::C3d(_)
-                | markers::MarkerError::Parse { .. }
-                | markers::MarkerError::Units(_)
-                | markers::MarkerError::UnknownFormat(_)
-                | markers::MarkerError::Rate(_) => 3,
-                markers::MarkerError::UnknownMarker(_)
+                markers::MarkerError::Label(_)
                 | markers::MarkerError::TooFewMarkers { .. }
                 | markers::MarkerError::ReferenceOutOfRange { .. } => 2,
                 _ => 5,

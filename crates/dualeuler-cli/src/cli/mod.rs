@@ -11,6 +11,7 @@ mod device;
 mod error;
 mod flock;
 mod gimbal;
+mod labels;
 
 use std::io::IsTerminal;
 
@@ -26,6 +27,7 @@ pub use device::{EmulateArgs, RecordArgs, ReplayArgs};
 pub use error::CliError;
 pub use flock::{ConnectArgs, StreamArgs};
 pub use gimbal::{GimbalArgs, ProtocolArg};
+pub use labels::LabelsArgs;
 
 /// The conventions, printed by `dualeuler --help`.
 pub const CONVENTIONS: &str = "\
@@ -95,6 +97,9 @@ pub enum Command {
     /// (.c3d, .trc, .csv): the named clusters are fitted to their reference-frame
     /// configuration (closed form); frames missing markers are invalid (NaN, valid = 0).
     Angles(AnglesArgs),
+    /// What a marker file (.c3d, .trc, .csv) holds: its labels (with subjects), rate, frames,
+    /// duration and events.
+    Labels(LabelsArgs),
     /// The dual Euler angles of a sample motion in all 24 conventions.
     Demo,
 }
@@ -133,6 +138,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Stream(args) => flock::run_stream(&args),
         Command::Ankle(args) => ankle::run_ankle(&args),
         Command::Angles(args) => angles::run_angles(&args),
+        Command::Labels(args) => labels::run_labels(&args),
         Command::Demo => {
             print!("{}", crate::demo::sample_motion_table());
             Ok(())
