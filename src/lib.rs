@@ -16,10 +16,12 @@ pub struct ReadmeDoctests;
 
 pub mod anatomy;
 pub mod butterworth;
+pub mod cycles;
 pub mod estimator;
 pub mod markers;
 pub mod pipeline;
 pub mod pivot;
+pub mod smoothing;
 pub mod spline;
 pub mod sqp;
 pub mod table;

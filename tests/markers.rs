@@ -2,7 +2,9 @@
 //! tools/make_marker_fixtures.py with ezc3d, scripted truth) and on the real third-party trials
 //! in ../shared/data (rigid clusters, Vicon's own ankle angles). The readers: tests/trial.rs.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use support::files::{fixture, load, shared};
 
 use dualeuler::anatomy::Side;
 use dualeuler::estimator::Estimator;
@@ -10,29 +12,6 @@ use dualeuler::markers::{
     MarkerError, RelativeMotion, RelativeOptions, RelativeRow, SegmentFrame, foot_relative_to_shank,
 };
 use dualeuler::trial::{Trial, TrialError};
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/markers")
-        .join(name)
-}
-
-/// The real trials beside the repository (`../shared/data`, as in CI).
-fn shared(rel: &str) -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(rel);
-    assert!(
-        p.exists(),
-        "{} is missing: the shared data folder must sit beside the repository",
-        p.display()
-    );
-    p
-}
-
-fn load(p: &Path) -> Trial {
-    Trial::load(p, None).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
 
 const TINY_LABELS: [&str; 8] = ["MM", "LM", "HF", "TT", "FT1", "FT2", "FT3", "FT4"];
 

@@ -3,35 +3,16 @@
 //! (golden files), the OpenSim TRCs against their headers, events against ezc3d's
 //! `EVENT:TIMES`; truncated (every cut point) and corrupted files are typed errors.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
+
+use support::files::{fixture, load, shared};
 
 use dualeuler::trial::c3d::read_c3d;
 use dualeuler::trial::csv::read_csv;
 use dualeuler::trial::trc::read_trc;
 use dualeuler::trial::{Trial, TrialError};
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/markers")
-        .join(name)
-}
-
-/// The real trials beside the repository (`../shared/data`, as in CI).
-fn shared(rel: &str) -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(rel);
-    assert!(
-        p.exists(),
-        "{} is missing: the shared data folder must sit beside the repository",
-        p.display()
-    );
-    p
-}
-
-fn load(p: &Path) -> Trial {
-    Trial::load(p, None).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
 
 const TINY_LABELS: [&str; 8] = ["MM", "LM", "HF", "TT", "FT1", "FT2", "FT3", "FT4"];
 

@@ -7,6 +7,7 @@
 #![allow(dead_code)]
 
 pub mod cluster;
+pub mod files;
 
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 use rand_distr::{Distribution, StandardNormal, StandardUniform};

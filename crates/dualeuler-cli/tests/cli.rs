@@ -387,3 +387,55 @@ fn angles_command_writes_the_table() {
     let e = dualeuler_cli::cli::run(bad).unwrap_err();
     assert_eq!(e.exit_code(), 2, "{e}");
 }
+
+#[test]
+fn labels_lists_what_the_shared_files_hold() {
+    let shared = root().join("../shared/data");
+    // FunctionalWalk: ezc3d reads 146 points, 438 frames at 120 Hz, 11 events, the first a
+    // left foot strike at 5.05 s on the capture's clock (first frame 479 / 120 s)
+    let out = dualeuler(&[
+        "labels",
+        shared.join("BTKData/FunctionalWalk.c3d").to_str().unwrap(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        stdout.starts_with("rate 120 Hz, 438 frames, 3.642 s\n"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("labels (146), frames present:\n  LFHD\t"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("events (11):\n  1.0583 s\tLeft\tFoot Strike\n"),
+        "{stdout}"
+    );
+    let out = dualeuler(&[
+        "labels",
+        shared
+            .join("opensim-core/markers_walk.trc")
+            .to_str()
+            .unwrap(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.starts_with("rate 100 Hz, 238 frames, 2.370 s\n"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("  R.Shoulder\t238\n") && stdout.contains("events (0):"));
+    // a truncated C3D: exit 3, one line naming the file, no panic message
+    let dir = scratch("labels");
+    let bytes = std::fs::read(shared.join("pyCGM/Movement_trial.c3d")).unwrap();
+    let half = dir.join("half.c3d");
+    std::fs::write(&half, &bytes[..bytes.len() / 2]).unwrap();
+    let out = dualeuler(&["labels", half.to_str().unwrap()]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("half.c3d: truncated C3D: point data (323 frames"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}

@@ -2,7 +2,7 @@
 //!
 //! The files mirror the Python surface: [`dual`] (`Dual`), [`kinematics`] (`compose`,
 //! `dual_matrix`, `rigid_motion`, `screw_axis`), [`extraction`] (`extract`, `Extraction`),
-//! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`trial`] (`read_trial`, `Trial`), [`fob`] (`dualeuler.fob`:
+//! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`trial`] (`read_trial`, `Trial`), [`signals`] (`smooth`, `normalize_cycles`, `pivot_calibration`), [`fob`] (`dualeuler.fob`:
 //! the Flock of Birds driver), [`command`] (`main`: the `dualeuler` command line),
 //! [`convert`] (array-likes in and out) and [`error`] (the exception classes). Binding decisions: `README.md`.
 
@@ -17,6 +17,7 @@ mod fit;
 mod fob;
 mod kinematics;
 mod pipeline;
+mod signals;
 mod trial;
 
 /// Dual Euler angles (Ying & Kim, J. Biomech. 35 (2002)): the compiled core of ``dualeuler``.
@@ -38,6 +39,8 @@ mod _core {
     use crate::kinematics::{compose_py, dual_matrix_py, rigid_motion_py, screw_axis_py};
     #[pymodule_export]
     use crate::pipeline::dual_euler_angles_py;
+    #[pymodule_export]
+    use crate::signals::{PivotCalibration, normalize_cycles_py, pivot_calibration_py, smooth_py};
     #[pymodule_export]
     use crate::trial::{Trial, read_trial_py};
 

@@ -36,6 +36,7 @@ from dualeuler._core import (
     FitWarning,
     GimbalLockWarning,
     NonFiniteError,
+    PivotCalibration,
     RotationError,
     SequenceError,
     ShapeError,
@@ -47,9 +48,12 @@ from dualeuler._core import (
     dual_matrix,
     extract,
     fit,
+    normalize_cycles,
+    pivot_calibration,
     read_trial,
     rigid_motion,
     screw_axis,
+    smooth,
 )
 from dualeuler import fob
 
@@ -65,6 +69,7 @@ __all__ = [
     "FitWarning",
     "GimbalLockWarning",
     "NonFiniteError",
+    "PivotCalibration",
     "RotationError",
     "SequenceError",
     "ShapeError",
@@ -77,7 +82,10 @@ __all__ = [
     "extract",
     "fit",
     "fob",
+    "normalize_cycles",
+    "pivot_calibration",
     "read_trial",
     "rigid_motion",
     "screw_axis",
+    "smooth",
 ]

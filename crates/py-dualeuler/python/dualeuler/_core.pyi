@@ -37,6 +37,10 @@ __all__ = [
     "TrialError",
     "Trial",
     "read_trial",
+    "smooth",
+    "normalize_cycles",
+    "pivot_calibration",
+    "PivotCalibration",
     "GimbalLockWarning",
     "FitWarning",
     "DEFAULT_COLLINEARITY_TOLERANCE",
@@ -332,3 +336,28 @@ class Trial:
     def __getitem__(self, label: str) -> _Floats: ...
 
 def read_trial(path: str | os.PathLike[str], *, rate: float | None = None) -> Trial: ...
+def smooth(
+    x: _ArrayLike,
+    rate: float,
+    *,
+    method: Literal["gcv-spline", "butterworth"] = "gcv-spline",
+    cutoff: float | None = None,
+    order: int = 4,
+) -> _Floats: ...
+def normalize_cycles(
+    values: _ArrayLike, time: _ArrayLike, starts: _ArrayLike, *, points: int = 101
+) -> _Floats: ...
+@final
+class PivotCalibration:
+    @property
+    def tip_offset(self) -> _Floats: ...
+    @property
+    def landmark(self) -> _Floats: ...
+    @property
+    def rms(self) -> float: ...
+    @property
+    def residuals(self) -> _Floats: ...
+    @property
+    def excitation(self) -> float: ...
+
+def pivot_calibration(R: _ArrayLike, t: _ArrayLike) -> PivotCalibration: ...
