@@ -182,7 +182,8 @@ impl Trial {
         }
     }
 
-    /// Up to three labels closest to `label` by Levenshtein distance (case-insensitive).
+    /// Up to three labels closest to `label` by Levenshtein distance (case-insensitive; ties in
+    /// alphabetical order).
     fn nearest(&self, label: &str) -> Vec<String> {
         let key = label.to_ascii_uppercase();
         let mut ranked: Vec<(usize, &String)> = self
@@ -190,8 +191,8 @@ impl Trial {
             .iter()
             .map(|l| (strsim::levenshtein(&key, &l.to_ascii_uppercase()), l))
             .collect();
-        ranked.sort_by_key(|&(d, _)| d);
-        ranked.dedup_by_key(|(_, l)| l.as_str());
+        ranked.sort();
+        ranked.dedup();
         ranked.into_iter().take(3).map(|(_, l)| l.clone()).collect()
     }
 

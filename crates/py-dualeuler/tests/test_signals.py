@@ -5,6 +5,7 @@ numpy lstsq of the stacked pivot equations (Appendix B.1)."""
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from scipy.interpolate import make_smoothing_spline
 from scipy.signal import butter, sosfiltfilt
@@ -15,7 +16,7 @@ import dualeuler
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data"
 
 
-def noisy(n: int, columns: int) -> np.ndarray:
+def noisy(n: int, columns: int) -> npt.NDArray[np.float64]:
     rng = np.random.default_rng(1647)
     t = np.arange(n) / 100.0
     clean = np.stack([np.sin(2 * np.pi * (k + 1) * 0.7 * t) * 10 for k in range(columns)], axis=1)
