@@ -54,7 +54,7 @@ fn mutate(rng: &mut Xoshiro256PlusPlus, bytes: &[u8], hot: usize) -> Vec<u8> {
         if b.is_empty() {
             break;
         }
-        let span = if rng.next_u32() % 5 == 0 {
+        let span = if rng.next_u32().is_multiple_of(5) {
             b.len()
         } else {
             hot.min(b.len())
