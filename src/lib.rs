@@ -4,7 +4,9 @@
 //! the std-level library on top of the no_std [`dualeuler_core`] — the paper's SQP estimator
 //! ([`sqp`]), smoothing ([`spline`], [`butterworth`]), pivot calibration ([`pivot`]), anatomical frames
 //! ([`anatomy`]) marker trials ([`markers`]) and the cells their
-//! tables share ([`table`]). The `dualeuler` command is the
+//! tables share ([`table`]); joints: segment frames ([`frames`], [`track`]), conventions
+//! ([`convention`]), joint angles and translations ([`joint`]) and Grood & Suntay's JCS
+//! ([`jcs`]). The `dualeuler` command is the
 //! `dualeuler-cli` crate; the paper's two studies are `dualeuler-studies`.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -16,13 +18,18 @@ pub struct ReadmeDoctests;
 
 pub mod anatomy;
 pub mod butterworth;
+pub mod convention;
 pub mod estimator;
+pub mod frames;
+pub mod jcs;
+pub mod joint;
 pub mod markers;
 pub mod pipeline;
 pub mod pivot;
 pub mod spline;
 pub mod sqp;
 pub mod table;
+pub mod track;
 
 #[cfg(test)]
 mod tests {
