@@ -2,7 +2,7 @@
 //!
 //! The files mirror the Python surface: [`dual`] (`Dual`), [`kinematics`] (`compose`,
 //! `dual_matrix`, `rigid_motion`, `screw_axis`), [`extraction`] (`extract`, `Extraction`),
-//! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`fob`] (`dualeuler.fob`:
+//! [`fit`] (`fit`, `FitReport`), [`pipeline`] (`dual_euler_angles`), [`joints`] (`segment_frame`, `track`, `joint_angles`, `jcs`), [`fob`] (`dualeuler.fob`:
 //! the Flock of Birds driver), [`command`] (`main`: the `dualeuler` command line),
 //! [`convert`] (array-likes in and out) and [`error`] (the exception classes). Binding decisions: `README.md`.
 
@@ -15,6 +15,7 @@ mod error;
 mod extraction;
 mod fit;
 mod fob;
+mod joints;
 mod kinematics;
 mod pipeline;
 
@@ -33,6 +34,10 @@ mod _core {
     use crate::fit::{FitReport, fit_py};
     #[pymodule_export]
     use crate::fob::{PyEmulator, PyFlock, Records, decode_py, read_capture_py};
+    #[pymodule_export]
+    use crate::joints::{
+        Frames, Jcs, JointAngles, jcs_py, joint_angles_py, segment_frame_py, track_py,
+    };
     #[pymodule_export]
     use crate::kinematics::{compose_py, dual_matrix_py, rigid_motion_py, screw_axis_py};
     #[pymodule_export]
@@ -67,6 +72,7 @@ mod _core {
             "DEFAULT_COLLINEARITY_TOLERANCE",
             dualeuler_core::DEFAULT_COLLINEARITY_TOLERANCE,
         )?;
+        crate::joints::add_to(m)?;
         Ok(())
     }
 }

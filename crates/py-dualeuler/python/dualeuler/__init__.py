@@ -21,50 +21,78 @@ The measurement chain from marker coordinates (``fit`` then ``extract`` in one p
 >>> np.allclose(angles, [0.3, -0.2, 0.1]), np.allclose(translations, [1.0, 2.0, 3.0])
 (True, True)
 
+Joints from segment frames: ``segment_frame`` and ``track`` give ``Frames``;
+``joint_angles(proximal, distal, convention, side=...)`` gives clinical angles and dual Euler
+translations with their conditioning (presets in ``PRESETS``), ``jcs`` Grood & Suntay's JCS.
+
 The Flock of Birds tracker (live, emulated or captured) is ``dualeuler.fob``.
 """
 
 from dualeuler._core import (
+    AMPLIFICATION_LIMIT,
     DEFAULT_COLLINEARITY_TOLERANCE,
     DEFAULT_LOCK_THRESHOLD,
+    NEARLY_PARALLEL_SINE,
     ORTHOGONALITY_TOLERANCE,
+    PRESETS,
+    ConventionError,
     Dual,
     DualEulerError,
     Extraction,
     FitError,
     FitReport,
     FitWarning,
+    FrameError,
+    Frames,
     GimbalLockWarning,
+    Jcs,
+    JointAngles,
+    NearlyParallelWarning,
     NonFiniteError,
     RotationError,
     SequenceError,
     ShapeError,
+    TranslationAmplifiedWarning,
     __version__,
     compose,
     dual_euler_angles,
     dual_matrix,
     extract,
     fit,
+    jcs,
+    joint_angles,
     rigid_motion,
     screw_axis,
+    segment_frame,
+    track,
 )
 from dualeuler import fob
 
 __all__ = [
+    "AMPLIFICATION_LIMIT",
     "DEFAULT_COLLINEARITY_TOLERANCE",
     "DEFAULT_LOCK_THRESHOLD",
+    "NEARLY_PARALLEL_SINE",
     "ORTHOGONALITY_TOLERANCE",
+    "PRESETS",
+    "ConventionError",
     "Dual",
     "DualEulerError",
     "Extraction",
     "FitError",
     "FitReport",
     "FitWarning",
+    "FrameError",
+    "Frames",
     "GimbalLockWarning",
+    "Jcs",
+    "JointAngles",
+    "NearlyParallelWarning",
     "NonFiniteError",
     "RotationError",
     "SequenceError",
     "ShapeError",
+    "TranslationAmplifiedWarning",
     "__version__",
     "compose",
     "dual_euler_angles",
@@ -72,6 +100,10 @@ __all__ = [
     "extract",
     "fit",
     "fob",
+    "jcs",
+    "joint_angles",
     "rigid_motion",
     "screw_axis",
+    "segment_frame",
+    "track",
 ]

@@ -37,6 +37,20 @@ __all__ = [
     "GimbalLockWarning",
     "FitWarning",
     "DEFAULT_COLLINEARITY_TOLERANCE",
+    "Frames",
+    "JointAngles",
+    "Jcs",
+    "segment_frame",
+    "track",
+    "joint_angles",
+    "jcs",
+    "AMPLIFICATION_LIMIT",
+    "NEARLY_PARALLEL_SINE",
+    "PRESETS",
+    "ConventionError",
+    "FrameError",
+    "NearlyParallelWarning",
+    "TranslationAmplifiedWarning",
 ]
 
 __version__: str
@@ -62,6 +76,10 @@ class RotationError(DualEulerError): ...
 class FitError(DualEulerError): ...
 class GimbalLockWarning(UserWarning): ...
 class FitWarning(UserWarning): ...
+class ConventionError(DualEulerError): ...
+class FrameError(DualEulerError): ...
+class NearlyParallelWarning(UserWarning): ...
+class TranslationAmplifiedWarning(UserWarning): ...
 class FlockError(OSError): ...
 
 _Operand = Dual | float
@@ -308,3 +326,93 @@ def screw_axis(
 
 # the `dualeuler` command line on argv (program name first); returns its exit code
 def main(argv: list[str]) -> int: ...
+
+AMPLIFICATION_LIMIT: float
+NEARLY_PARALLEL_SINE: float
+PRESETS: tuple[str, ...]
+
+@final
+class Frames:
+    @property
+    def rotation(self) -> _Floats: ...
+    @property
+    def origin(self) -> _Floats: ...
+    @property
+    def valid(self) -> _Bools: ...
+    @property
+    def nearly_parallel(self) -> _Bools: ...
+    @property
+    def rms(self) -> _Floats | None: ...
+    def __iter__(self) -> Iterator[_Floats]: ...
+    def __len__(self) -> int: ...
+
+_Segment = Frames | tuple[_ArrayLike, _ArrayLike]
+
+@final
+class JointAngles:
+    @property
+    def angles(self) -> _Floats: ...
+    @property
+    def translations(self) -> _Floats: ...
+    @property
+    def names(self) -> tuple[str, str, str]: ...
+    @property
+    def translation_names(self) -> tuple[str, str, str]: ...
+    @property
+    def conditioning(self) -> _Floats: ...
+    @property
+    def locked(self) -> _Bools: ...
+    @property
+    def unrepresented(self) -> _Floats: ...
+    @property
+    def valid(self) -> _Bools: ...
+    def __iter__(self) -> Iterator[_Floats]: ...
+
+@final
+class Jcs:
+    @property
+    def angles(self) -> _Floats: ...
+    @property
+    def translations(self) -> _Floats: ...
+    @property
+    def conditioning(self) -> _Floats: ...
+    @property
+    def valid(self) -> _Bools: ...
+    def __iter__(self) -> Iterator[_Floats]: ...
+
+def segment_frame(
+    origin: _ArrayLike,
+    *,
+    x: _ArrayLike | None = None,
+    y: _ArrayLike | None = None,
+    z: _ArrayLike | None = None,
+    xy: _ArrayLike | None = None,
+    xz: _ArrayLike | None = None,
+    yz: _ArrayLike | None = None,
+) -> Frames: ...
+def track(
+    static_cluster: _ArrayLike,
+    markers: _ArrayLike,
+    *,
+    anatomical: _Segment | None = None,
+    method: Literal["closed-form", "paper"] = "closed-form",
+) -> Frames: ...
+def joint_angles(
+    proximal: _Segment,
+    distal: _Segment,
+    convention: str,
+    *,
+    side: Literal["right", "left"] = "right",
+    degrees: bool = False,
+    continuous: bool = True,
+    lock_threshold: float | None = None,
+) -> JointAngles: ...
+def jcs(
+    proximal: _Segment,
+    distal: _Segment,
+    *,
+    e1: _ArrayLike,
+    e3: _ArrayLike,
+    side: Literal["right", "left"] = "right",
+    degrees: bool = False,
+) -> Jcs: ...
