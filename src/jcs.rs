@@ -79,7 +79,7 @@ pub fn jcs(
     let n = broadcast_len(proximal, distal)?;
     let (u1, u3) = (e1.normalize(), e3.normalize());
     let neutral = u3.cross(&u1);
-    if !(neutral.norm() > FLOATING_AXIS_TOLERANCE) {
+    if neutral.norm().is_nan() || neutral.norm() <= FLOATING_AXIS_TOLERANCE {
         return Err(JcsError::Axes {
             e1: e1.into(),
             e3: e3.into(),
@@ -103,7 +103,7 @@ pub fn jcs(
         let (a1, a3) = (rp * u1, rd * u3);
         let floating = a3.cross(&a1);
         out.conditioning[s] = floating.norm();
-        if !(floating.norm() > FLOATING_AXIS_TOLERANCE) {
+        if floating.norm() <= FLOATING_AXIS_TOLERANCE {
             continue;
         }
         let a2 = floating.normalize();

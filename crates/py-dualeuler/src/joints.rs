@@ -25,6 +25,7 @@ use crate::convert::{
     AngleUnit, FrameShape, Layout, Nan, frames_with, non_negative, real_array, to_array, write_rows,
 };
 use crate::error::{DualEulerError, FitError, ShapeError, ToPyErr, guarded};
+use crate::extraction::default_lock_threshold;
 
 create_exception!(
     dualeuler._core,
@@ -162,6 +163,11 @@ fn segment(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(frames::Fram
 /// ``z`` and one of ``xy``, ``xz``, ``yz`` containing it. Each input is (N, 3) or (3,); NaN
 /// gives an invalid frame; nearly parallel inputs (sine below ``NEARLY_PARALLEL_SINE``) are
 /// flagged in ``nearly_parallel`` with a ``NearlyParallelWarning``.
+///
+/// >>> import numpy as np, dualeuler
+/// >>> R, o = dualeuler.segment_frame([0.0, 0, 0], x=[0.0, 2, 0], xy=[-1.0, 1, 0])
+/// >>> np.allclose(R, [[0, -1, 0], [1, 0, 0], [0, 0, 1]])
+/// True
 #[pyfunction(name = "segment_frame")]
 #[pyo3(signature = (origin, *, x = None, y = None, z = None, xy = None, xz = None, yz = None))]
 #[allow(clippy::too_many_arguments)]
@@ -354,8 +360,15 @@ fn names([a, b, c]: [&str; 3]) -> (String, String, String) {
 /// ``R = R_p.T R_d``, ``t = R_p.T (o_d - o_p)``, as dual Euler angles in ``convention``: one
 /// of the 24 sequences or a preset (``PRESETS``). Issues a ``TranslationAmplifiedWarning``
 /// naming the frames whose translations are amplified beyond ``AMPLIFICATION_LIMIT``.
+///
+/// >>> import numpy as np, dualeuler
+/// >>> c, s = np.cos(0.5), np.sin(0.5)  # a right hip on ISB axes flexed 0.5 rad about z
+/// >>> femur = (np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]), [0.0, -90, 80])
+/// >>> hip = dualeuler.joint_angles((np.eye(3), [0.0, 0, 0]), femur, "isb-hip")
+/// >>> hip.names[0], bool(np.isclose(hip.angles[0], 0.5)), hip.translation_names[0]
+/// ('flexion', True, 'lateral')
 #[pyfunction(name = "joint_angles")]
-#[pyo3(signature = (proximal, distal, convention, *, side = "right", degrees = false, continuous = true, lock_threshold = None))]
+#[pyo3(signature = (proximal, distal, convention, *, side = "right", degrees = false, continuous = true, lock_threshold = default_lock_threshold()))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn joint_angles_py(
     py: Python<'_>,
@@ -365,7 +378,7 @@ pub(crate) fn joint_angles_py(
     side: &str,
     degrees: bool,
     continuous: bool,
-    lock_threshold: Option<f64>,
+    lock_threshold: f64,
 ) -> PyResult<JointAngles> {
     let conv: Convention =
         convention
@@ -376,10 +389,7 @@ pub(crate) fn joint_angles_py(
     let side = self::side(side)?;
     let options = JointOptions {
         continuous,
-        lock_threshold: lock_threshold
-            .map(|t| non_negative(t, "lock_threshold"))
-            .transpose()?
-            .unwrap_or(JointOptions::default().lock_threshold),
+        lock_threshold: non_negative(lock_threshold, "lock_threshold")?,
     };
     let (p, pb) = segment(proximal, "proximal")?;
     let (d, db) = segment(distal, "distal")?;

@@ -19,7 +19,7 @@ PAIRS = [("x", "xy"), ("x", "xz"), ("y", "xy"), ("y", "yz"), ("z", "xz"), ("z", 
 
 
 def unit(v: Floats) -> Floats:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.asarray(v / np.linalg.norm(v, axis=-1, keepdims=True), dtype=np.float64)
 
 
 def create_frames_numpy(exact: str, plane: str, a: Floats, v: Floats) -> Floats:
@@ -70,7 +70,7 @@ def test_segment_frame_flags_nan_and_parallel_inputs() -> None:
 )
 def test_segment_frame_needs_one_axis_and_a_plane_containing_it(kwargs: dict[str, list[float]]) -> None:
     with pytest.raises(dualeuler.FrameError):
-        dualeuler.segment_frame(np.zeros(3), **kwargs)  # type: ignore[arg-type]
+        dualeuler.segment_frame(np.zeros(3), **kwargs)
 
 
 def random_frames(rng: np.random.Generator, n: int, spread: float) -> tuple[Floats, Floats]:
@@ -117,7 +117,7 @@ def test_joint_angles_broadcasts_one_frame_and_flags_invalid_frames() -> None:
     rng = np.random.default_rng(6)
     Rd, od = random_frames(rng, 20, 0.5)
     od[3] = np.nan
-    result = dualeuler.joint_angles((np.eye(3), np.zeros(3)), (Rd, od), "ZYX", degrees=True)
+    result = dualeuler.joint_angles((np.eye(3), np.zeros(3)), (Rd, od), "ZYX", degrees=True, continuous=False)
     want = Rotation.from_matrix(Rd).as_euler("ZYX", degrees=True)
     ok = np.arange(20) != 3
     np.testing.assert_allclose(result.angles[ok], want[ok], atol=1e-9)

@@ -405,7 +405,7 @@ def joint_angles(
     side: Literal["right", "left"] = "right",
     degrees: bool = False,
     continuous: bool = True,
-    lock_threshold: float | None = None,
+    lock_threshold: float = ...,
 ) -> JointAngles: ...
 def jcs(
     proximal: _Segment,
