@@ -193,7 +193,10 @@ def test_jcs_with_non_orthogonal_axes_differs_from_dual_euler_by_the_neutral_til
     # at neutral the JCS reads the axes' tilt as ab/adduction, where dual Euler reads zero
     neutral = dualeuler.jcs((np.eye(3), np.zeros(3)), (np.eye(3), np.zeros(3)), e1=e1, e3=e3)
     np.testing.assert_allclose(neutral.angles, [0.0, tilt, 0.0], atol=1e-12)
-    de = dualeuler.joint_angles((Rp, op), (Rd, od), "ZXY", continuous=False)
+    with warnings.catch_warnings():
+        # one of the random frames comes within 5.7 deg of the lock: warned, not the point here
+        warnings.simplefilter("ignore", dualeuler.TranslationAmplifiedWarning)
+        de = dualeuler.joint_angles((Rp, op), (Rd, od), "ZXY", continuous=False)
     assert np.abs(result.angles - de.angles).max() > np.radians(1.0)
 
 
