@@ -22,6 +22,10 @@ def unit(v: Floats) -> Floats:
     return np.asarray(v / np.linalg.norm(v, axis=-1, keepdims=True), dtype=np.float64)
 
 
+def dot(a: Floats, b: Floats) -> Floats:
+    return np.asarray(np.einsum("ni,ni->n", a, b), dtype=np.float64)
+
+
 def create_frames_numpy(exact: str, plane: str, a: Floats, v: Floats) -> Floats:
     """kineticstoolkit's create_frames: the exact axis, the normal of the plane, the third."""
     e = {exact: unit(a)}
@@ -85,12 +89,11 @@ def wu_jcs(Rp: Floats, op: Floats, Rd: Floats, od: Floats) -> tuple[Floats, Floa
     e1, e3 = Rp[:, :, 2], Rd[:, :, 1]
     e2 = unit(np.cross(e3, e1))
     xp, xd = Rp[:, :, 0], Rd[:, :, 0]
-    dot = lambda a, b: np.einsum("ni,ni->n", a, b)  # noqa: E731
     flexion = np.arctan2(dot(np.cross(xp, e2), e1), dot(xp, e2))
     adduction = np.arcsin(np.clip(dot(e1, e3), -1, 1))
     rotation = np.arctan2(dot(np.cross(e2, xd), e3), dot(e2, xd))
     q = np.linalg.solve(np.stack([e1, e2, e3], axis=-1), (od - op)[..., None])[..., 0]
-    return np.stack([flexion, adduction, rotation], axis=-1), q
+    return np.asarray(np.stack([flexion, adduction, rotation], axis=-1), dtype=np.float64), np.asarray(q, dtype=np.float64)
 
 
 @pytest.mark.parametrize("preset", ["isb-hip", "isb-ankle"])
@@ -157,12 +160,11 @@ def grood_suntay(Rp: Floats, op: Floats, Rd: Floats, od: Floats, e1: Floats, e3:
     a2 = unit(np.cross(a3, a1))
     ref = unit(np.cross(unit(e3), unit(e1)))
     rp, rd = Rp @ ref, Rd @ ref
-    dot = lambda a, b: np.einsum("ni,ni->n", a, b)  # noqa: E731
     alpha = np.arctan2(dot(np.cross(rp, a2), a1), dot(rp, a2))
     beta = np.pi / 2 - np.arccos(np.clip(dot(a1, a3), -1, 1))
     gamma = np.arctan2(dot(np.cross(a2, rd), a3), dot(a2, rd))
     S = np.linalg.solve(np.stack([a1, a2, a3], axis=-1), (od - op)[..., None])[..., 0]
-    return np.stack([alpha, beta, gamma], axis=-1), S
+    return np.asarray(np.stack([alpha, beta, gamma], axis=-1), dtype=np.float64), np.asarray(S, dtype=np.float64)
 
 
 def test_jcs_matches_grood_suntay_and_equals_zxy_for_orthonormal_axes() -> None:
