@@ -9,7 +9,7 @@ use dualeuler::anatomy::Side;
 use dualeuler::convention::Convention;
 use dualeuler::frames::Frames;
 use dualeuler::joint::{JointOptions, joint_angles};
-use dualeuler::markers::MarkerTrial;
+use dualeuler::trial::Trial;
 use nalgebra::Vector3;
 
 /// The shared C3Ds that store Plug-in Gait segment frames and joint angles (all three checked
@@ -24,21 +24,20 @@ const TRIALS: [&str; 3] = [
 /// 100 mm axis point.
 const TOLERANCE_DEG: f64 = 1e-3;
 
-fn load(rel: &str) -> MarkerTrial {
+fn load(rel: &str) -> Trial {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data")
         .join(rel);
-    MarkerTrial::load(&path, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    Trial::load(&path, None).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-fn series(trial: &MarkerTrial, label: &str) -> Vec<Vector3<f64>> {
-    let m = trial
-        .index(label)
-        .unwrap_or_else(|| panic!("no label {label}"));
-    (0..trial.frames()).map(|n| trial.point(n, m)).collect()
+fn series(trial: &Trial, label: &str) -> Vec<Vector3<f64>> {
+    trial
+        .trajectory(label)
+        .unwrap_or_else(|e| panic!("{label}: {e}"))
 }
 
-fn segment(trial: &MarkerTrial, name: &str) -> Frames {
+fn segment(trial: &Trial, name: &str) -> Frames {
     let [o, a, l, p] = ["O", "A", "L", "P"].map(|k| series(trial, &format!("{name}{k}")));
     Frames::from_axis_points(&o, &a, &l, &p).expect("four series of one length")
 }

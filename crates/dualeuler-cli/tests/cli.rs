@@ -105,7 +105,8 @@ fn missing_port_exits_with_4() {
         assert_eq!(out.status.code(), Some(4), "{args:?}");
         let err = text(&out.stderr);
         assert!(err.contains("port /dev/no-such-flock"), "{err}");
-        assert!(err.contains("caused by"), "{err}");
+        // the cause is said once (the line already shows it)
+        assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
     }
     assert!(!out_file.exists());
 }
