@@ -60,7 +60,10 @@ def test_a_failing_command_prints_its_error_chain() -> None:
     assert out.returncode == 3
     lines = out.stderr.splitlines()
     assert lines[0].startswith("dualeuler: cannot use /nonexistent/capture.bin")
-    assert lines[1:] and all(line.startswith("  caused by: ") for line in lines[1:])
+    # each cause once: this one's text is already on the first line, so no "caused by" line
+    assert "No such file or directory" in lines[0]
+    assert out.stderr.count("No such file or directory") == 1
+    assert all(line.startswith("  caused by: ") for line in lines[1:])
 
 
 def screw(axis: str, angle_deg: float, d: float) -> Floats:
@@ -152,7 +155,7 @@ def test_ankle_into_an_unwritable_directory_exits_6(tmp_path: Path) -> None:
     out = run("ankle", "--out", str(blocker / "out"))
     assert out.returncode == 6
     assert out.stderr.startswith("dualeuler: figures: cannot write"), out.stderr
-    assert "caused by: " in out.stderr
+    assert out.stderr.count("Not a directory") == 1, out.stderr
 
 
 @pytest.mark.skipif(os.name == "nt", reason="SIGINT to a child process is POSIX")

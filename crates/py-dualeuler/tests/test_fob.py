@@ -242,8 +242,9 @@ def test_format_2_capture_cut_short_reads_to_its_last_whole_record(tmp_path: Pat
     for bird, records in cut.items():
         assert records.truncated and 0 < len(records) < len(full[bird])
         np.testing.assert_array_equal(records.raw, full[bird].raw[: len(records)])
-        assert records.time is not None and full[bird].time is not None
-        np.testing.assert_array_equal(records.time, full[bird].time[: len(records)])
+        cut_time, full_time = records.time, full[bird].time
+        assert cut_time is not None and full_time is not None
+        np.testing.assert_array_equal(cut_time, full_time[: len(records)])
 
 
 def test_format_2_capture_with_a_damaged_header_is_a_flock_error(tmp_path: Path) -> None:

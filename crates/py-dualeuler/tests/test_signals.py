@@ -13,14 +13,15 @@ from scipy.spatial.transform import Rotation
 
 import dualeuler
 
-SHARED = Path(__file__).resolve().parents[3] / "shared" / "data"
+SHARED = Path(__file__).resolve().parents[4] / "shared" / "data"
 
 
 def noisy(n: int, columns: int) -> npt.NDArray[np.float64]:
     rng = np.random.default_rng(1647)
     t = np.arange(n) / 100.0
     clean = np.stack([np.sin(2 * np.pi * (k + 1) * 0.7 * t) * 10 for k in range(columns)], axis=1)
-    return clean + rng.normal(0, 0.3, clean.shape)
+    signal: npt.NDArray[np.float64] = clean + rng.normal(0, 0.3, clean.shape)
+    return signal
 
 
 @pytest.mark.parametrize("order", [2, 4])

@@ -10,7 +10,7 @@ import pytest
 
 import dualeuler
 
-SHARED = Path(__file__).resolve().parents[3] / "shared" / "data"
+SHARED = Path(__file__).resolve().parents[4] / "shared" / "data"
 C3DS = sorted(SHARED.glob("*/*.c3d"))
 
 
@@ -18,7 +18,18 @@ def test_the_shared_folder_holds_the_c3ds() -> None:
     assert len(C3DS) == 6, C3DS
 
 
-@pytest.mark.parametrize("path", C3DS, ids=lambda p: p.name)
+# Qualisys.c3d's EVENT times read 0.07 s where the trial's first frame is at 3.59 s: whether
+# Qualisys writes them from the first frame (ours) or from the capture's start is open.
+QUALISYS_EVENTS = pytest.mark.xfail(
+    strict=True, reason="Qualisys EVENT times: which clock (open, see CHANGELOG)"
+)
+
+
+@pytest.mark.parametrize(
+    "path",
+    [pytest.param(p, marks=QUALISYS_EVENTS) if p.name == "Qualisys.c3d" else p for p in C3DS],
+    ids=lambda p: p.name,
+)
 def test_c3d_matches_ezc3d(path: Path) -> None:
     trial = dualeuler.read_trial(path)
     c = ezc3d.c3d(str(path))
@@ -29,7 +40,8 @@ def test_c3d_matches_ezc3d(path: Path) -> None:
     assert trial.labels == tuple(label.split(":")[-1] for label in labels[: points.shape[1]])
     assert trial.rate == pytest.approx(header["frame_rate"])
     n = header["last_frame"] - header["first_frame"] + 1
-    assert trial.points.shape == (n, points.shape[1], 3) == (len(trial), len(labels), 3)
+    # POINT:LABELS may hold more names than points (Eb015pr: 48 for 26); the points count
+    assert trial.points.shape == (n, points.shape[1], 3) == (len(trial), len(trial.labels), 3)
     np.testing.assert_allclose(trial.time, np.arange(n) / header["frame_rate"], atol=1e-9)
     unit = params["POINT"]["UNITS"]["value"][0].strip()
     scale = {"mm": 1.0, "cm": 10.0, "m": 1000.0}[unit]
@@ -72,7 +84,8 @@ def test_opensim_trc_matches_its_header_and_loadtxt(
     trial = dualeuler.read_trial(path)
     assert trial.points.shape == (frames, markers, 3)
     assert trial.rate == rate
-    table = np.loadtxt(path, skiprows=6, delimiter="\t", ndmin=2)
+    # empty fields are missing markers: NaN
+    table = np.genfromtxt(path, skip_header=6, delimiter="\t", filling_values=np.nan, ndmin=2)
     np.testing.assert_allclose(trial.time, table[:, 1] - table[0, 1])
     np.testing.assert_allclose(trial.points.reshape(frames, -1), table[:, 2 : 2 + 3 * markers])
 
