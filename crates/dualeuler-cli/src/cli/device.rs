@@ -304,7 +304,10 @@ pub(super) fn run_replay(args: &ReplayArgs) -> Result<(), CliError> {
         args.file.display(),
         s.records,
         out.errors.len(),
-        s.stats.dropped_bytes,
+        // the cut last record's bytes are the trailing ones, not dropped ones: say them once
+        s.stats
+            .dropped_bytes
+            .saturating_sub(s.trailing_bytes as u64),
         if s.truncated {
             format!(", truncated ({} trailing bytes)", s.trailing_bytes)
         } else {
