@@ -1,7 +1,9 @@
 //! Throughput of `joint::joint_angles` over 10⁶ pairs of segment frames: the relative motion
 //! `R_pᵀ R_d`, `R_pᵀ (o_d − o_p)` and its dual Euler decomposition in a clinical convention.
 //!
-//! `cargo bench --bench joint`. Inputs come from a fixed seed; figures are frame pairs/s.
+//! `cargo bench --bench joint`. Inputs come from a fixed seed; figures are frame pairs/s. Each
+//! case twice: `joint_angles` (collecting the results into new vectors) and `…_each`
+//! (`joint_angles_each` writing the angles into a buffer the caller reuses).
 
 use std::hint::black_box;
 
@@ -11,7 +13,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dualeuler::anatomy::Side;
 use dualeuler::convention::Convention;
 use dualeuler::frames::Frames;
-use dualeuler::joint::{JointOptions, joint_angles};
+use dualeuler::joint::{JointOptions, joint_angles, joint_angles_each};
 use nalgebra::{Rotation3, Vector3};
 use support::Rng;
 
@@ -56,6 +58,23 @@ fn bench(c: &mut Criterion) {
                         )
                         .expect("valid frames"),
                     )
+                });
+            });
+            // the streaming form into the caller's buffer (reused): the kernel without the
+            // result's allocation and page faults
+            let mut angles = vec![[0.0; 3]; FRAMES];
+            group.bench_function(format!("{preset}{name}_each"), |b| {
+                b.iter(|| {
+                    joint_angles_each(
+                        black_box(&proximal),
+                        black_box(&distal),
+                        &convention,
+                        Side::Right,
+                        &options,
+                        |s, sample| angles[s] = sample.map_or([f64::NAN; 3], |j| j.angles),
+                    )
+                    .expect("valid frames");
+                    black_box(&angles);
                 });
             });
         }

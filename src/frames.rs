@@ -51,6 +51,33 @@ pub struct Frames {
     pub nearly_parallel: Vec<bool>,
 }
 
+/// A series of segment frames as the joint functions ([`crate::joint`], [`crate::jcs`]) read
+/// it: [`Frames`], or a caller's own storage (the Python binding reads numpy arrays in place).
+pub trait FrameSeries {
+    /// The number of samples (1 broadcasts against any other length).
+    fn len(&self) -> usize;
+
+    /// Whether there are no samples.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Sample `k`'s rotation (the axes as columns) and origin, `None` where the frame is
+    /// invalid; `k < len()`.
+    fn frame(&self, k: usize) -> Option<(Matrix3<f64>, Vector3<f64>)>;
+}
+
+impl FrameSeries for Frames {
+    fn len(&self) -> usize {
+        Frames::len(self)
+    }
+
+    #[inline]
+    fn frame(&self, k: usize) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        self.valid[k].then(|| (self.rotation[k], self.origin[k]))
+    }
+}
+
 /// Why frames could not be built.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, thiserror::Error)]
 pub enum FrameError {

@@ -26,7 +26,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::anatomy::Side;
-use crate::frames::Frames;
+use crate::frames::FrameSeries;
 use crate::joint::{JointError, broadcast_len, frame_at};
 
 /// Below this `|e3 × e1|` the floating axis is undefined and the sample invalid.
@@ -70,8 +70,8 @@ pub enum JcsError {
 /// [`JcsError::Length`] for series of different lengths; [`JcsError::Axes`] for axes that
 /// cannot define a JCS.
 pub fn jcs(
-    proximal: &Frames,
-    distal: &Frames,
+    proximal: &impl FrameSeries,
+    distal: &impl FrameSeries,
     e1: Vector3<f64>,
     e3: Vector3<f64>,
     side: Side,

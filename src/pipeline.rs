@@ -4,7 +4,8 @@
 //! study, the marker trials, the command line and the Python binding.
 
 use dualeuler_core::{
-    BatchError, Continuity, DualEulerExtraction, ExtractOptions, FitError, Sequence, extract_each,
+    BatchError, Continuity, DualEulerExtraction, ExtractOptions, FitError, Sequence,
+    extract_each_continuing,
 };
 use nalgebra::Vector3;
 
@@ -107,10 +108,7 @@ pub fn dual_euler_angles_with(
 ) -> Result<(), PipelineError> {
     let mut series = Series {
         sequence,
-        options: ExtractOptions {
-            continuous: false,
-            ..*options
-        },
+        options: *options,
         continuity: Continuity::new(options.continuous),
         extractions: Vec::with_capacity(CHUNK),
     };
@@ -130,7 +128,7 @@ pub fn dual_euler_angles_with(
 /// extractions (reused from chunk to chunk).
 struct Series {
     sequence: Sequence,
-    /// The options of each chunk's extraction (continuity is [`Self::continuity`]'s).
+    /// The options of each chunk's extraction.
     options: ExtractOptions<f64>,
     continuity: Continuity<f64>,
     extractions: Vec<Option<DualEulerExtraction<f64>>>,
@@ -163,12 +161,13 @@ impl Series {
                 .position(|s| !s.has_fit())
                 .map_or(k, |p| start + p);
             let run = start..end;
-            extract_each(
+            extract_each_continuing(
                 *sequence,
                 &chunk.rotations[run.clone()],
                 &chunk.translations[run],
                 options,
-                |_, e| extractions.push(Some(continuity.next(e))),
+                continuity,
+                |_, e| extractions.push(Some(e)),
             )
             .map_err(|error| match error {
                 BatchError::Frame { index, error } => BatchError::Frame {

@@ -5,8 +5,8 @@ use dualeuler::anatomy::Side;
 use dualeuler::convention::{Convention, PRESETS, UnknownConvention};
 use dualeuler::frames::{FrameError, Frames, segment_frame};
 use dualeuler::jcs::{JcsError, jcs};
-use dualeuler::joint::{JointError, JointOptions, joint_angles};
-use dualeuler_core::{Axis, RotationError, Sequence};
+use dualeuler::joint::{Culprit, JointError, JointOptions, joint_angles};
+use dualeuler_core::{Axis, ORTHOGONALITY_TOLERANCE, RotationError, Sequence};
 use nalgebra::{Matrix3, Vector3};
 
 fn identity(n: usize) -> Frames {
@@ -64,12 +64,45 @@ fn joint_functions_reject_mismatched_lengths_and_non_rotations() {
             distal: 3
         })
     );
-    let doubled = Frames::new(vec![Matrix3::identity() * 2.0], vec![Vector3::zeros()]).unwrap();
+    // the error names the frame that is not a rotation: the distal one here, at sample 2
+    let mut distal = identity(4);
+    distal.rotation[2] *= 2.0;
     assert!(matches!(
-        joint_angles(&identity(4), &doubled, &sequence, Side::Right, &options),
+        joint_angles(&identity(4), &distal, &sequence, Side::Right, &options),
         Err(JointError::NotRotation {
-            sample: 0,
+            sample: 2,
+            culprit: Culprit::Distal,
             error: RotationError::NotOrthogonal { .. }
+        })
+    ));
+    let proximal = Frames::new(vec![Matrix3::identity() * 2.0], vec![Vector3::zeros()]).unwrap();
+    let err = joint_angles(&proximal, &identity(4), &sequence, Side::Right, &options).unwrap_err();
+    assert!(matches!(
+        err,
+        JointError::NotRotation {
+            sample: 0,
+            culprit: Culprit::Proximal,
+            ..
+        }
+    ));
+    assert!(
+        err.to_string()
+            .starts_with("sample 0: the proximal frame's rotation is not")
+    );
+    // each frame within the tolerance, ‖RᵀR − I‖_F = 2√3 ε (1 + ε/2) at R = (1 + ε) I, their
+    // product (1 + ε)² I beyond it: only the relative rotation is at fault
+    let epsilon = 0.8 * ORTHOGONALITY_TOLERANCE / (2.0 * 3f64.sqrt());
+    let near = Frames::new(
+        vec![Matrix3::identity() * (1.0 + epsilon)],
+        vec![Vector3::zeros()],
+    )
+    .unwrap();
+    assert!(matches!(
+        joint_angles(&near, &near, &sequence, Side::Right, &options),
+        Err(JointError::NotRotation {
+            culprit: Culprit::Relative,
+            error: RotationError::NotOrthogonal { .. },
+            ..
         })
     ));
     assert!(matches!(

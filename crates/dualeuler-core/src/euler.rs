@@ -520,6 +520,7 @@ pub fn extract_angles<T: RealField + Copy>(
 /// The equivalent solution of the same motion: Tait–Bryan `(α + π, π − β, γ + π)`, proper Euler
 /// `(α + π, −β, γ + π)`; the second screw axis reverses, so `d₂ → −d₂` (conventions §5).
 #[must_use]
+#[inline(always)]
 pub fn alternative<T: RealField + Copy>(angles: &DualEulerAngles<T>) -> DualEulerAngles<T> {
     let pi = T::pi();
     let [a, b, c] = angles.angles;
@@ -539,7 +540,7 @@ pub fn alternative<T: RealField + Copy>(angles: &DualEulerAngles<T>) -> DualEule
 }
 
 /// `x + 2πn` nearest to `reference`.
-#[inline]
+#[inline(always)]
 fn unwrap_near<T: RealField + Copy>(x: T, reference: T) -> T {
     // the common case in a time series needs no rounding (a library call on baseline x86-64)
     if (reference - x).abs() <= T::pi() {
@@ -551,8 +552,10 @@ fn unwrap_near<T: RealField + Copy>(x: T, reference: T) -> T {
 
 /// Among the two equivalent solutions of `angles` and their 2π shifts, the one nearest to
 /// `previous` (the angles of the previous frame): the continuity option of conventions §5.
-/// The translations follow the chosen solution, so the motion is unchanged.
+/// The translations follow the chosen solution, so the motion is unchanged. Inlined into the
+/// batch loops, so that it gets their instruction set (`round` is then one instruction).
 #[must_use]
+#[inline(always)]
 pub fn nearest_to<T: RealField + Copy>(
     angles: &DualEulerAngles<T>,
     previous: &[T; 3],
@@ -694,6 +697,31 @@ pub fn extract_each<T: RealField + Copy>(
     rotations: &[Matrix3<T>],
     translations: &[Vector3<T>],
     options: &ExtractOptions<T>,
+    sink: impl FnMut(usize, DualEulerExtraction<T>),
+) -> Result<(), BatchError> {
+    let mut continuity = Continuity::new(options.continuous);
+    extract_each_continuing(
+        sequence,
+        rotations,
+        translations,
+        options,
+        &mut continuity,
+        sink,
+    )
+}
+
+/// [`extract_each`] continuing a series extracted in pieces: `continuity` is the state after
+/// the frames before these, and after these on return (`options.continuous` is then not
+/// read). The continuity step runs inside the vectorised loop.
+///
+/// # Errors
+/// As [`extract_each`].
+pub fn extract_each_continuing<T: RealField + Copy>(
+    sequence: Sequence,
+    rotations: &[Matrix3<T>],
+    translations: &[Vector3<T>],
+    options: &ExtractOptions<T>,
+    continuity: &mut Continuity<T>,
     mut sink: impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
     check_lengths(rotations.len(), translations.len(), rotations.len())?;
@@ -702,6 +730,7 @@ pub fn extract_each<T: RealField + Copy>(
         rotations,
         translations,
         options,
+        continuity,
         sink: &mut sink,
     })
 }
@@ -712,6 +741,7 @@ struct ExtractBatch<'a, T: RealField + Copy, K> {
     rotations: &'a [Matrix3<T>],
     translations: &'a [Vector3<T>],
     options: &'a ExtractOptions<T>,
+    continuity: &'a mut Continuity<T>,
     sink: &'a mut K,
 }
 
@@ -726,6 +756,7 @@ impl<T: RealField + Copy, K: FnMut(usize, DualEulerExtraction<T>)> Batch
             self.rotations,
             self.translations,
             self.options,
+            self.continuity,
             self.sink
         ))
     }
@@ -753,9 +784,9 @@ fn batch_loop<T: RealField + Copy>(
     rotations: &[Matrix3<T>],
     translations: &[Vector3<T>],
     options: &ExtractOptions<T>,
+    continuity: &mut Continuity<T>,
     sink: &mut impl FnMut(usize, DualEulerExtraction<T>),
 ) -> Result<(), BatchError> {
-    let mut continuity = Continuity::new(options.continuous);
     let checked = |index: usize| {
         extract_frame(
             sequence,

@@ -69,7 +69,8 @@ pub use dual_vector::DualVector3;
 pub use euler::{
     BatchError, Continuity, DEFAULT_LOCK_THRESHOLD, DualEulerAngles, DualEulerExtraction,
     EulerAngles, ExtractOptions, alternative, compose, compose_matrix, elementary_rotation,
-    extract, extract_angles, extract_batch, extract_each, nearest_to, screw_axes,
+    extract, extract_angles, extract_batch, extract_each, extract_each_continuing, nearest_to,
+    screw_axes,
 };
 pub use fit::{
     BatchOutput, BatchSummary, DEFAULT_COLLINEARITY_TOLERANCE, FitError, FitInput, FitOptions,

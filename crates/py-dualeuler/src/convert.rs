@@ -433,30 +433,44 @@ pub(crate) fn frames_with(
 ) -> PyResult<Frames> {
     let borrowed = borrow_with(array, name, shape, layout)?;
     let data = borrowed.values()?.to_vec();
-    let batched = borrowed.axis.batched;
-    let bad = |x: &f64| match nan {
-        Nan::Rejected => !x.is_finite(),
-        Nan::Missing => x.is_infinite(),
-    };
-    if let Some(index) = data.iter().position(bad) {
-        let at = if batched {
-            format!(" (frame {})", index / shape.len().max(1))
-        } else {
-            String::new()
-        };
-        let what = match nan {
-            Nan::Rejected => "NaN or infinity",
-            Nan::Missing => "infinity (NaN marks a missing marker)",
-        };
-        return Err(NonFiniteError::new_err(format!(
-            "{name} contains {what}{at}"
-        )));
-    }
+    check_values(&data, &borrowed.axis, shape, nan)?;
     Ok(Frames {
         axis: borrowed.axis,
         data,
         shape,
     })
+}
+
+/// Checks the values of frames of `shape` under the NaN rule `nan`.
+///
+/// # Errors
+/// `NonFiniteError` naming the argument and the first bad frame.
+pub(crate) fn check_values(
+    data: &[f64],
+    axis: &FrameAxis,
+    shape: FrameShape,
+    nan: Nan,
+) -> PyResult<()> {
+    let bad = |x: &f64| match nan {
+        Nan::Rejected => !x.is_finite(),
+        Nan::Missing => x.is_infinite(),
+    };
+    let Some(index) = data.iter().position(bad) else {
+        return Ok(());
+    };
+    let at = if axis.batched {
+        format!(" (frame {})", index / shape.len().max(1))
+    } else {
+        String::new()
+    };
+    let what = match nan {
+        Nan::Rejected => "NaN or infinity",
+        Nan::Missing => "infinity (NaN marks a missing marker)",
+    };
+    Err(NonFiniteError::new_err(format!(
+        "{} contains {what}{at}",
+        axis.name
+    )))
 }
 
 /// A new zero-filled numpy array of `count` frames of `frame_dims`, with the frame axis only

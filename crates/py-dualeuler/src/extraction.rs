@@ -10,7 +10,7 @@ use std::ffi::CString;
 
 use dualeuler_core::{
     BatchError, Continuity, DualEulerExtraction, ExtractOptions, ORTHOGONALITY_TOLERANCE,
-    RotationError as CoreRotationError, Sequence, extract_each,
+    RotationError as CoreRotationError, Sequence, extract_each_continuing,
 };
 use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
@@ -75,12 +75,12 @@ pub(crate) const CHUNK: usize = 256;
 /// The numpy arrays of an `Extraction` under construction.
 #[derive(Debug)]
 pub(crate) struct ExtractionArrays<'py> {
-    angles: Array<'py>,
-    translations: Array<'py>,
-    conditioning: Array<'py>,
-    locked: Bound<'py, PyArrayDyn<bool>>,
-    unrepresented: Array<'py>,
-    valid: Bound<'py, PyArrayDyn<bool>>,
+    pub(crate) angles: Array<'py>,
+    pub(crate) translations: Array<'py>,
+    pub(crate) conditioning: Array<'py>,
+    pub(crate) locked: Bound<'py, PyArrayDyn<bool>>,
+    pub(crate) unrepresented: Array<'py>,
+    pub(crate) valid: Bound<'py, PyArrayDyn<bool>>,
 }
 
 /// What a call wrote, beyond the arrays: for the overflow error and the lock warning.
@@ -92,6 +92,19 @@ pub(crate) struct Written {
     locked: usize,
     /// The first locked frame (0 when none is).
     first_locked: usize,
+}
+
+impl Written {
+    /// # Errors
+    /// `NonFiniteError` naming the first frame whose results overflowed.
+    pub(crate) fn check_overflow(&self) -> PyResult<()> {
+        match self.overflow {
+            None => Ok(()),
+            Some(n) => Err(NonFiniteError::new_err(format!(
+                "the result is not finite at frame {n}: the inputs are too large (overflow)"
+            ))),
+        }
+    }
 }
 
 /// Mutable views of [`ExtractionArrays`], written frame by frame while detached, with the
@@ -128,21 +141,19 @@ impl ExtractionOut<'_> {
         translations: &[Vector3<f64>],
     ) -> Result<(), BatchError> {
         let settings = self.settings;
-        extract_each(
+        // continuity across the chunks of a call: the call's state (a copy while `put` holds
+        // the views), not the core's per call
+        let mut continuity = self.continuity;
+        let result = extract_each_continuing(
             settings.seq,
             rotations,
             translations,
-            // continuity across the chunks of a call: the call's state, not the core's per call
-            &ExtractOptions {
-                continuous: false,
-                ..settings.options
-            },
-            |i, e| {
-                let e = self.continuity.next(e);
-                self.put(first + i, &e);
-            },
-        )
-        .map_err(|err| match err {
+            &settings.options,
+            &mut continuity,
+            |i, e| self.put(first + i, &e),
+        );
+        self.continuity = continuity;
+        result.map_err(|err| match err {
             BatchError::Frame { index, error } => BatchError::Frame {
                 index: first + index,
                 error,
@@ -151,30 +162,45 @@ impl ExtractionOut<'_> {
         })
     }
 
-    /// Writes the result of frame `n` (after the continuity step). The arrays start
-    /// zero-filled (`numpy.zeros`, whose pages the kernel maps lazily), so the zeros of
-    /// `unrepresented` and the False of `locked` are not written: untouched pages cost no page
-    /// fault.
+    /// Writes the result of frame `n` (after the continuity step).
     #[inline(always)]
     pub(crate) fn put(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
+        let unrepresented = e.locked.then_some(&e.unrepresented);
+        let (angles, displacements) = (e.angles.angles(), e.angles.displacements());
+        self.put_parts(n, angles, displacements, e.conditioning, unrepresented);
+    }
+
+    /// Writes frame `n`'s angles (radians, converted to the unit), translations, conditioning
+    /// and, for a locked frame, its unrepresented translation. The arrays start zero-filled
+    /// (`numpy.zeros`, whose pages the kernel maps lazily), so the zeros of `unrepresented`
+    /// and the False of `locked` are not written: untouched pages cost no page fault.
+    #[inline(always)]
+    pub(crate) fn put_parts(
+        &mut self,
+        n: usize,
+        angles: [f64; 3],
+        translations: [f64; 3],
+        conditioning: f64,
+        locked: Option<&Vector3<f64>>,
+    ) {
         let unit = self.settings.unit;
-        let a = e.angles.angles().map(|x| unit.in_unit(x));
-        let d = e.angles.displacements();
+        let a = angles.map(|x| unit.in_unit(x));
+        let d = translations;
         self.angles[3 * n..3 * n + 3].copy_from_slice(&a);
         self.translations[3 * n..3 * n + 3].copy_from_slice(&d);
-        self.conditioning[n] = e.conditioning;
+        self.conditioning[n] = conditioning;
         self.valid[n] = true;
-        self.total += (a[0] + a[1] + a[2]) + (d[0] + d[1] + d[2]) + e.conditioning;
-        if e.locked {
-            self.put_locked(n, e);
+        self.total += (a[0] + a[1] + a[2]) + (d[0] + d[1] + d[2]) + conditioning;
+        if let Some(unrepresented) = locked {
+            self.put_locked(n, unrepresented);
         }
     }
 
     /// The lock flag and the unrepresented translation of a locked frame `n`.
-    fn put_locked(&mut self, n: usize, e: &DualEulerExtraction<f64>) {
+    fn put_locked(&mut self, n: usize, unrepresented: &Vector3<f64>) {
         self.locked[n] = true;
-        self.unrepresented[3 * n..3 * n + 3].copy_from_slice(e.unrepresented.as_slice());
-        self.total += e.unrepresented.sum();
+        self.unrepresented[3 * n..3 * n + 3].copy_from_slice(unrepresented.as_slice());
+        self.total += unrepresented.sum();
         if self.locked_count == 0 {
             self.first_locked = n;
         }
@@ -277,11 +303,7 @@ impl<'py> ExtractionArrays<'py> {
         written: Written,
     ) -> PyResult<Extraction> {
         let py = self.angles.py();
-        if let Some(n) = written.overflow {
-            return Err(NonFiniteError::new_err(format!(
-                "the result is not finite at frame {n}: the inputs are too large (overflow)"
-            )));
-        }
+        written.check_overflow()?;
         if written.locked > 0 {
             warn_locked(py, settings, self.locked.len(), &written)?;
         }

@@ -10,11 +10,14 @@ use std::ffi::CString;
 use dualeuler::anatomy::Side;
 use dualeuler::convention::Convention;
 use dualeuler::estimator::Estimator;
-use dualeuler::frames::{self, NEARLY_PARALLEL_SINE};
+use dualeuler::frames::{self, FrameSeries, NEARLY_PARALLEL_SINE};
 use dualeuler::jcs::JcsError;
-use dualeuler::joint::{AMPLIFICATION_LIMIT, JointError, JointOptions};
-use dualeuler_core::Axis;
-use nalgebra::Vector3;
+use dualeuler::joint::{
+    AMPLIFICATION_LIMIT, Culprit, JointError, JointOptions, broadcast_len, is_amplified,
+    joint_angles_each,
+};
+use dualeuler_core::{Axis, ExtractOptions};
+use nalgebra::{Matrix3, Vector3};
 use numpy::PyArrayDyn;
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
@@ -22,10 +25,11 @@ use pyo3::types::{PyIterator, PyTuple};
 use pyo3::{create_exception, intern};
 
 use crate::convert::{
-    AngleUnit, FrameShape, Layout, Nan, frames_with, non_negative, real_array, to_array, write_rows,
+    AngleUnit, Borrowed, FrameShape, Layout, Nan, borrow_with, check_values, frames_with,
+    matrix_from_rows, non_negative, real_array, to_array, write_rows,
 };
 use crate::error::{DualEulerError, FitError, ShapeError, ToPyErr, guarded};
-use crate::extraction::default_lock_threshold;
+use crate::extraction::{ExtractSettings, ExtractionArrays, default_lock_threshold};
 
 create_exception!(
     dualeuler._core,
@@ -134,47 +138,115 @@ fn vectors(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<Vector3<
     Ok((v, f.axis.batched))
 }
 
-/// A segment argument (`Frames` or an `(R, o)` pair) as Rust frames, one frame broadcast
-/// against the other input; and whether it had a frame axis.
-fn segment(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(frames::Frames, bool)> {
-    let (r, o) = if let Ok(f) = obj.cast::<Frames>() {
-        let f = f.get();
-        (
-            f.rotation.bind(obj.py()).clone().into_any(),
-            f.origin.bind(obj.py()).clone().into_any(),
-        )
-    } else {
-        let pair: (Bound<'_, PyAny>, Bound<'_, PyAny>) = obj.extract().map_err(|_| {
-            ShapeError::new_err(format!("{name} must be a Frames or an (R, o) pair"))
-        })?;
-        pair
-    };
-    let rotations = frames_with(
-        &real_array(&r, name)?,
-        name,
-        FrameShape::Matrix,
-        Layout::Frames,
-        Nan::Missing,
-    )?;
-    let (origins, o_batched) = vectors(&o, name)?;
-    let (nr, no) = (rotations.axis.count, origins.len());
-    let n = match (nr, no) {
-        _ if nr == no => nr,
-        (1, _) => no,
-        (_, 1) => nr,
-        _ => {
-            return Err(ShapeError::new_err(format!(
-                "{name}: R has {nr} frames and o {no}; expected equal (or one of them a single frame)"
-            )));
+/// A segment argument (`Frames` or an `(R, o)` pair) borrowed from numpy: the rotations and
+/// origins in place, one of them broadcast against the other.
+struct SegmentArrays<'py> {
+    rotation: Borrowed<'py>,
+    origin: Borrowed<'py>,
+    /// The frame count after broadcasting R against o.
+    count: usize,
+    /// Whether the argument had a frame axis.
+    batched: bool,
+}
+
+impl<'py> SegmentArrays<'py> {
+    /// # Errors
+    /// `ShapeError` for something else than a `Frames` or an `(R, o)` pair of the documented
+    /// shapes, or R and o of different frame counts.
+    fn new(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<Self> {
+        let (r, o) = if let Ok(f) = obj.cast::<Frames>() {
+            let f = f.get();
+            (
+                f.rotation.bind(obj.py()).clone().into_any(),
+                f.origin.bind(obj.py()).clone().into_any(),
+            )
+        } else {
+            obj.extract().map_err(|_| {
+                ShapeError::new_err(format!("{name} must be a Frames or an (R, o) pair"))
+            })?
+        };
+        let borrow = |a: &Bound<'py, PyAny>, shape| {
+            borrow_with(&real_array(a, name)?, name, shape, Layout::Frames)
+        };
+        let (rotation, origin) = (
+            borrow(&r, FrameShape::Matrix)?,
+            borrow(&o, FrameShape::Vector)?,
+        );
+        let (nr, no) = (rotation.axis.count, origin.axis.count);
+        let count = match (nr, no) {
+            _ if nr == no => nr,
+            (1, _) => no,
+            (_, 1) => nr,
+            _ => {
+                return Err(ShapeError::new_err(format!(
+                    "{name}: R has {nr} frames and o {no}; expected equal (or one of them a single frame)"
+                )));
+            }
+        };
+        let batched = rotation.axis.batched || origin.axis.batched;
+        Ok(Self {
+            rotation,
+            origin,
+            count,
+            batched,
+        })
+    }
+
+    /// The frames as the library reads them.
+    ///
+    /// # Errors
+    /// Only for arrays that are not contiguous (an internal error).
+    fn series(&self) -> PyResult<ArraySegment<'_>> {
+        Ok(ArraySegment {
+            rows: self.rotation.values()?.as_chunks::<9>().0,
+            origins: self.origin.vectors()?,
+            count: self.count,
+        })
+    }
+
+    /// Infinities are errors (NaN marks a missing frame): checked only after a call that
+    /// found invalid frames, so valid data is read once.
+    ///
+    /// # Errors
+    /// `NonFiniteError` naming the segment and the frame.
+    fn check_infinities(&self) -> PyResult<()> {
+        for (array, shape) in [
+            (&self.rotation, FrameShape::Matrix),
+            (&self.origin, FrameShape::Vector),
+        ] {
+            check_values(array.values()?, &array.axis, shape, Nan::Missing)?;
         }
-    };
-    let rotation = (0..n).map(|k| rotations.matrix(k)).collect();
-    let origin = (0..n)
-        .map(|k| origins[if no == 1 { 0 } else { k }])
-        .collect();
-    let f =
-        frames::Frames::new(rotation, origin).map_err(|e| ShapeError::new_err(e.to_string()))?;
-    Ok((f, rotations.axis.batched || o_batched))
+        Ok(())
+    }
+}
+
+/// A segment's numpy buffers as a [`FrameSeries`]: each rotation in C (row) order, and the
+/// origins; a single rotation or origin broadcasts. A frame with a non-finite value is
+/// invalid.
+struct ArraySegment<'a> {
+    rows: &'a [[f64; 9]],
+    origins: &'a [Vector3<f64>],
+    count: usize,
+}
+
+impl FrameSeries for ArraySegment<'_> {
+    fn len(&self) -> usize {
+        self.count
+    }
+
+    #[inline(always)]
+    fn frame(&self, k: usize) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        let at = |len: usize| if len == 1 { 0 } else { k };
+        let (rows, o) = (
+            &self.rows[at(self.rows.len())],
+            self.origins[at(self.origins.len())],
+        );
+        // one test for twelve: a NaN or infinity makes the sum non-finite (and so, rarely,
+        // does overflow of finite values, which the exact test then clears)
+        let sum = rows.iter().sum::<f64>() + o.sum();
+        let finite = sum.is_finite() || rows.iter().chain(o.iter()).all(|x| x.is_finite());
+        finite.then(|| (matrix_from_rows(rows), o))
+    }
 }
 
 /// Builds segment frames from an origin, one axis given exactly and one vector in a plane
@@ -296,9 +368,11 @@ pub(crate) fn track_py(
         .collect();
     let anatomical = anatomical
         .map(|a| {
-            let (f, _) = segment(a, "anatomical")?;
-            match f.len() {
-                1 => Ok((f.rotation[0], f.origin[0])),
+            let f = SegmentArrays::new(a, "anatomical")?;
+            f.check_infinities()?;
+            let s = f.series()?;
+            match s.count {
+                1 => Ok((matrix_from_rows(&s.rows[0]), s.origins[0])),
                 n => Err(ShapeError::new_err(format!(
                     "anatomical must be one frame ((3, 3), (3,)), got {n}"
                 ))),
@@ -322,12 +396,21 @@ fn side(side: &str) -> PyResult<Side> {
     }
 }
 
-/// The relative-length error of two segments, or a rotation error.
+/// The relative-length error of two segments, or a rotation error naming the rotation.
 fn joint_error(error: &JointError) -> PyErr {
     match error {
         JointError::Length { .. } => ShapeError::new_err(error.to_string()),
-        JointError::NotRotation { sample, error } => {
-            error.to_py_err(&format!("the relative rotation at frame {sample}"))
+        JointError::NotRotation {
+            sample,
+            culprit,
+            error,
+        } => {
+            let subject = match culprit {
+                Culprit::Proximal => "the proximal rotation",
+                Culprit::Distal => "the distal rotation",
+                Culprit::Relative => "the relative rotation R_p.T R_d",
+            };
+            error.to_py_err(&format!("{subject} at frame {sample}"))
         }
     }
 }
@@ -410,34 +493,58 @@ pub(crate) fn joint_angles_py(
         continuous,
         lock_threshold: non_negative(lock_threshold, "lock_threshold")?,
     };
-    let (p, pb) = segment(proximal, "proximal")?;
-    let (d, db) = segment(distal, "distal")?;
-    let j = py
-        .detach(|| guarded(|| dualeuler::joint::joint_angles(&p, &d, &conv, side, &options)))?
-        .map_err(|e| joint_error(&e))?;
-    let amplified = j.amplified(AMPLIFICATION_LIMIT);
+    let (p, d) = (
+        SegmentArrays::new(proximal, "proximal")?,
+        SegmentArrays::new(distal, "distal")?,
+    );
+    let (ps, ds) = (p.series()?, d.series()?);
+    let count = broadcast_len(&ps, &ds).map_err(|e| joint_error(&e))?;
+    let arrays = ExtractionArrays::new(py, count, p.batched || d.batched)?;
+    let settings = ExtractSettings {
+        seq: conv.sequence,
+        unit: AngleUnit::from_flag(degrees),
+        // joint_angles_each keeps the continuity and the lock threshold
+        options: ExtractOptions::default(),
+    };
+    let (result, written) = arrays.fill(&settings, |out| {
+        let (mut amplified, mut invalid) = (0, 0);
+        let result = joint_angles_each(&ps, &ds, &conv, side, &options, |s, sample| {
+            if let Some(j) = sample {
+                amplified += usize::from(is_amplified(j.conditioning, AMPLIFICATION_LIMIT));
+                let unrepresented = j.locked.then_some(&j.unrepresented);
+                out.put_parts(s, j.angles, j.translations, j.conditioning, unrepresented);
+            } else {
+                invalid += 1;
+                out.put_invalid(s);
+            }
+        });
+        result.map(|()| (amplified, invalid))
+    })?;
+    let (amplified, invalid) = result.map_err(|e| joint_error(&e))?;
+    if invalid > 0 {
+        p.check_infinities()?;
+        d.check_infinities()?;
+    }
+    written.check_overflow()?;
     if amplified > 0 {
         let message = format!(
-            "{amplified} of {} frames have translations amplified more than \
+            "{amplified} of {count} frames have translations amplified more than \
              {AMPLIFICATION_LIMIT}x (conditioning below {}) near the dual gimbal lock of {}; \
              see .conditioning",
-            j.valid.len(),
             1.0 / AMPLIFICATION_LIMIT,
             conv.sequence
         );
         warn::<TranslationAmplifiedWarning>(py, message)?;
     }
-    let (batched, n) = (pb || db, j.valid.len());
-    let unrepresented: Vec<[f64; 3]> = j.unrepresented.iter().map(|&u| u.into()).collect();
     Ok(JointAngles {
-        angles: triples(py, &j.angles, batched, Some(AngleUnit::from_flag(degrees)))?.unbind(),
-        translations: triples(py, &j.translations, batched, None)?.unbind(),
+        angles: arrays.angles.unbind(),
+        translations: arrays.translations.unbind(),
         names: names(conv.angle_names),
         translation_names: names(conv.translation_names),
-        conditioning: to_array(py, j.conditioning, n, batched, &[])?.unbind(),
-        locked: to_array(py, j.locked, n, batched, &[])?.unbind(),
-        unrepresented: triples(py, &unrepresented, batched, None)?.unbind(),
-        valid: to_array(py, j.valid, n, batched, &[])?.unbind(),
+        conditioning: arrays.conditioning.unbind(),
+        locked: arrays.locked.unbind(),
+        unrepresented: arrays.unrepresented.unbind(),
+        valid: arrays.valid.unbind(),
     })
 }
 
@@ -487,15 +594,22 @@ pub(crate) fn jcs_py(
     };
     let (u1, u3) = (axis(e1, "e1")?, axis(e3, "e3")?);
     let side = self::side(side)?;
-    let (p, pb) = segment(proximal, "proximal")?;
-    let (d, db) = segment(distal, "distal")?;
+    let (p, d) = (
+        SegmentArrays::new(proximal, "proximal")?,
+        SegmentArrays::new(distal, "distal")?,
+    );
+    let (ps, ds) = (p.series()?, d.series()?);
     let j = py
-        .detach(|| guarded(|| dualeuler::jcs::jcs(&p, &d, u1, u3, side)))?
+        .detach(|| guarded(|| dualeuler::jcs::jcs(&ps, &ds, u1, u3, side)))?
         .map_err(|e| match e {
             JcsError::Length(e) => joint_error(&e),
             JcsError::Axes { .. } => FrameError::new_err(e.to_string()),
         })?;
-    let (batched, n) = (pb || db, j.valid.len());
+    if j.valid.contains(&false) {
+        p.check_infinities()?;
+        d.check_infinities()?;
+    }
+    let (batched, n) = (p.batched || d.batched, j.valid.len());
     Ok(Jcs {
         angles: triples(py, &j.angles, batched, Some(AngleUnit::from_flag(degrees)))?.unbind(),
         translations: triples(py, &j.translations, batched, None)?.unbind(),
