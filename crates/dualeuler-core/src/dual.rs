@@ -74,15 +74,16 @@ impl<T: RealField + Copy> Dual<T> {
         Self::new(value, self.dual * derivative)
     }
 
-    /// `1 / (a + εb) = 1/a − ε b/a²`.
+    /// `1 / (a + εb) = 1/a − ε b/a²`, the quotient `1 / (a + εb)` (so also exact at a subnormal
+    /// `a`, where `a²` underflows: `1/5e-324` overflows to `∞ + ε0` when `b = 0`).
     ///
-    /// Singular at `a = 0`: both parts follow IEEE division (±∞ or NaN). Use
-    /// [`Dual::try_recip`] where the real part may vanish.
+    /// Singular at `a = 0`: the real part is IEEE `1/a` (±∞), the dual part `−b · ∞` (−∞ for
+    /// `b > 0`, +∞ for `b < 0`, 0 for `b = 0`). Use [`Dual::try_recip`] where the real part
+    /// may vanish.
     #[inline]
     #[must_use]
     pub fn recip(self) -> Self {
-        let inv = self.real.recip();
-        Self::new(inv, -self.dual * inv * inv)
+        Self::one() / self
     }
 
     /// [`Dual::recip`], or `None` when the real part is zero (the reciprocal does not exist).
@@ -133,7 +134,7 @@ impl<T: RealField + Copy> Dual<T> {
     #[inline]
     #[must_use]
     pub fn asin(self) -> Self {
-        Self::new(self.real.asin(), self.dual_over(self.cos_of_asin()).dual)
+        Self::new(self.real.asin(), over(self.dual, self.cos_of_asin()))
     }
 
     /// [`Dual::asin`], or `None` when `|a| ≥ 1` (no finite derivative or no real value).
@@ -147,7 +148,7 @@ impl<T: RealField + Copy> Dual<T> {
     #[inline]
     #[must_use]
     pub fn acos(self) -> Self {
-        Self::new(self.real.acos(), -self.dual_over(self.cos_of_asin()).dual)
+        Self::new(self.real.acos(), -over(self.dual, self.cos_of_asin()))
     }
 
     /// [`Dual::acos`], or `None` when `|a| ≥ 1`.
@@ -166,19 +167,25 @@ impl<T: RealField + Copy> Dual<T> {
 
     /// `atan2(y + εy′, x + εx′) = atan2(y, x) + ε (x y′ − y x′) / (x² + y²)`.
     ///
-    /// The real part is the crate's fast `atan2` (within a few ulp of the platform's).
-    /// At `x = y = 0` the real part is `atan2(0, 0)` (IEEE: 0 or ±π) and the dual part is `0`:
-    /// the angle of the origin has no derivative, and callers that reach it (gimbal lock)
-    /// handle it explicitly.
+    /// The real part is the crate's fast `atan2` (within a few ulp of the platform's; IEEE at
+    /// zeros and infinities). Where `x² + y²` would overflow or underflow, the dual part is
+    /// `(u y′ − v x′) / (m (u² + v²))` with `(x, y) = m (u, v)`, `m = max(|x|, |y|)`, so it
+    /// stays accurate over the whole range. At an infinite `x` or `y` it is the limit `0` (for
+    /// finite `x′`, `y′`). At `x = y = 0` the real part is `atan2(0, 0)` (IEEE: 0 or ±π) and
+    /// the dual part is `0`: the angle of the origin has no derivative, and callers that reach
+    /// it (gimbal lock) handle it explicitly.
     #[inline]
     #[must_use]
     pub fn atan2(self, x: Self) -> Self {
         let y = self;
         let r2 = x.real * x.real + y.real * y.real;
-        let dual = if r2 == T::zero() {
+        let dual = if r2.is_finite() && r2 >= smallest_normal() {
+            (x.real * y.dual - y.real * x.dual) / r2
+        } else if x.real == T::zero() && y.real == T::zero() {
             T::zero()
         } else {
-            (x.real * y.dual - y.real * x.dual) / r2
+            let (m, u, v) = scaled(x.real, y.real);
+            (u * y.dual - v * x.dual) / (m * (u * u + v * v))
         };
         Self::new(crate::atan2::atan2(y.real, x.real), dual)
     }
@@ -192,7 +199,7 @@ impl<T: RealField + Copy> Dual<T> {
     pub fn sqrt(self) -> Self {
         let r = self.real.sqrt();
         let two = T::one() + T::one();
-        Self::new(r, self.dual_over(two * r).dual)
+        Self::new(r, over(self.dual, two * r))
     }
 
     /// [`Dual::sqrt`], or `None` when `a ≤ 0` (no finite derivative or no real value).
@@ -223,7 +230,8 @@ impl<T: RealField + Copy> Dual<T> {
     ///
     /// The real part is `aⁿ` itself, so it follows IEEE at `a = 0` (`0⁻¹ = ∞`) and does not
     /// overflow or underflow on the way (`aⁿ⁻¹ · a` would for `1e±200`). For `n < 0` the dual
-    /// part is `n aⁿ (b / a)`: each factor stays in range whenever the result does.
+    /// part is `n aⁿ (b / a)`: each factor stays in range whenever the result does. A zero `b`
+    /// gives a zero dual part, also where `aⁿ` overflows (`5e-324⁻¹ = ∞ + ε0`).
     #[inline]
     #[must_use]
     pub fn powi(self, n: i32) -> Self {
@@ -232,9 +240,9 @@ impl<T: RealField + Copy> Dual<T> {
         }
         let an = self.real.powi(n);
         let dual = if n > 0 {
-            self.dual * self.real.powi(n - 1)
+            product(self.dual, self.real.powi(n - 1))
         } else {
-            an * (self.dual / self.real)
+            product(an, over(self.dual, self.real))
         };
         Self::new(an, from_i32::<T>(n) * dual)
     }
@@ -257,8 +265,12 @@ impl<T: RealField + Copy> Dual<T> {
 
     /// `hypot(x, y) = √(x² + y²)` with dual part `(x x′ + y y′) / hypot`.
     ///
-    /// At `x = y = 0` the result is `0 + ε hypot(x′, y′)`: hypot is positively homogeneous, so
-    /// that value is exact.
+    /// The dual part is `(u x′ + v y′) / hypot(u, v)` with `(x, y) = m (u, v)`,
+    /// `m = max(|x|, |y|)`: the unit vector towards `(x, y)` times the derivatives, with no
+    /// product that could overflow or underflow. At an infinite `x` or `y` the result is
+    /// `∞ + ε` the limit: `±x′` (`±y′`) along the infinite coordinate, `(±x′ ± y′)/√2` when
+    /// both are infinite (the diagonal IEEE's `atan2(±∞, ±∞)` takes). At `x = y = 0` the result
+    /// is `0 + ε hypot(x′, y′)`: hypot is positively homogeneous, so that value is exact.
     #[inline]
     #[must_use]
     pub fn hypot(self, other: Self) -> Self {
@@ -266,7 +278,8 @@ impl<T: RealField + Copy> Dual<T> {
         if h == T::zero() {
             return Self::new(h, self.dual.hypot(other.dual));
         }
-        Self::new(h, (self.real * self.dual + other.real * other.dual) / h)
+        let (_, u, v) = scaled(self.real, other.real);
+        Self::new(h, (u * self.dual + v * other.dual) / u.hypot(v))
     }
 
     /// `√(1 − a²)` as `√((1 − a)(1 + a))`: both factors are exact near `|a| = 1`, where
@@ -275,17 +288,47 @@ impl<T: RealField + Copy> Dual<T> {
     fn cos_of_asin(self) -> T {
         ((T::one() - self.real) * (T::one() + self.real)).sqrt()
     }
+}
 
-    /// `0 + ε (b / d)` with `b = 0` giving `0` even when `d = 0` (a zero directional derivative).
-    #[inline]
-    fn dual_over(self, d: T) -> Self {
-        let dual = if self.dual == T::zero() {
-            T::zero()
-        } else {
-            self.dual / d
-        };
-        Self::new(T::zero(), dual)
+/// `b / d` for a dual part `b`: `0` when `b = 0`, even where `d` is 0 (a zero directional
+/// derivative has no singular point).
+#[inline]
+fn over<T: RealField + Copy>(b: T, d: T) -> T {
+    if b == T::zero() { T::zero() } else { b / d }
+}
+
+/// `p q` in a dual part: `0` when either factor is exactly 0, even against an infinite other
+/// (the overflowed quotient `1e300 / 1e-10` at a zero perturbation: the exact term is
+/// `0 · finite`, and IEEE's `0 · ∞ = NaN` is not its value).
+#[inline]
+fn product<T: RealField + Copy>(p: T, q: T) -> T {
+    if p == T::zero() || q == T::zero() {
+        T::zero()
+    } else {
+        p * q
     }
+}
+
+/// `(m, u, v)` with `(x, y) = m (u, v)`, `m = max(|x|, |y|)`, so `1 ≤ u² + v² ≤ 2` neither
+/// overflows nor underflows. At an infinite `m`, `(u, v)` is where `(x, y)` points: `±1` for
+/// an infinite coordinate, `0` for a finite one (NaN stays NaN).
+#[inline]
+fn scaled<T: RealField + Copy>(x: T, y: T) -> (T, T, T) {
+    let m = x.abs().max(y.abs());
+    if m.is_finite() {
+        (m, x / m, y / m)
+    } else {
+        let unit = |c: T| if c.is_finite() { T::zero() } else { c.signum() };
+        (m, unit(x), unit(y))
+    }
+}
+
+/// The smallest positive normal number of `T` (to rounding): `4 / MAX`, since IEEE binary
+/// formats have `MAX ≈ 2^(emax + 1)` and smallest normal `2^(1 − emax)`; 0 for a type without a
+/// largest value. Below it `x² + y²` has lost digits to underflow.
+#[inline]
+fn smallest_normal<T: RealField + Copy>() -> T {
+    T::max_value().map_or(T::zero(), |max| nalgebra::convert::<f64, T>(4.0) / max)
 }
 
 #[inline]
@@ -338,14 +381,17 @@ impl<T: RealField + Copy> Mul for Dual<T> {
     }
 }
 
-// quotient rule: (a + εb)/(c + εd) = a/c + ε(bc − ad)/c²; singular at c = 0 (IEEE parts)
+// quotient rule: (a + εb)/(c + εd) = a/c + ε(bc − ad)/c², computed as q = a/c and
+// b/c − q (d/c): no c² to underflow at a subnormal c or q d to overflow at a huge one, and an
+// exactly zero term (b = 0, d = 0 or a = 0) stays zero against an overflowed factor
+// (0.5 / 5e-324 = ∞ + ε0, not NaN). Singular at c = 0: IEEE parts.
 impl<T: RealField + Copy> Div for Dual<T> {
     type Output = Self;
     #[inline]
     fn div(self, rhs: Self) -> Self {
-        let inv = rhs.real.recip();
-        let q = self.real * inv;
-        Self::new(q, (self.dual - q * rhs.dual) * inv)
+        let q = self.real / rhs.real;
+        let dual = over(self.dual, rhs.real) - product(q, over(rhs.dual, rhs.real));
+        Self::new(q, dual)
     }
 }
 

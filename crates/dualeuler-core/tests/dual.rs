@@ -2,7 +2,7 @@
 
 mod support;
 
-use approx::assert_relative_eq;
+use approx::{assert_relative_eq, relative_eq};
 use dualeuler_core::{Dual64, DualNum};
 use proptest::prelude::*;
 use support::dual;
@@ -197,11 +197,58 @@ fn every_function_matches_mpmath_golden_values() {
             "abs" => x.abs(),
             "atan2" => x.atan2(other),
             "hypot" => x.hypot(other),
+            "div" => x / other,
             name => panic!("unknown function {name} in the golden file"),
         };
-        assert_relative_eq!(got.real, v[4], max_relative = 1e-14, epsilon = 1e-15);
-        assert_relative_eq!(got.dual, v[5], max_relative = 1e-13, epsilon = 1e-14);
+        // relative only: the rows at overflow and underflow have parts like 5.7e-201, which
+        // an absolute tolerance would let be 0 (a value read as ±inf compares equal to itself)
+        let row = format!("{line}: got {:e}, {:e}", got.real, got.dual);
+        assert!(
+            relative_eq!(got.real, v[4], max_relative = 1e-14, epsilon = 0.0),
+            "{row}"
+        );
+        assert!(
+            relative_eq!(got.dual, v[5], max_relative = 1e-13, epsilon = 0.0),
+            "{row}"
+        );
         rows += 1;
     }
-    assert_eq!(rows, 64);
+    assert_eq!(rows, 80);
+}
+
+#[test]
+fn infinite_and_subnormal_operands_give_the_limits_not_nan() {
+    // The bad-input catalogue's cases (test_bad_input.py), by hand: atan2(y, ±∞) has dual part
+    // lim (x y′ − y x′)/(x² + y²) = lim y′/x = 0; hypot(x, ±∞) = ∞ with dual part
+    // lim (x x′ + y y′)/hypot = ±y′ (here 0); 0.5 / 5e-324 overflows to ∞, and its dual part
+    // b/c = 1/5e-324 too, where (b c − a d)/c² gave 0 · ∞ = NaN.
+    let y = Dual64::new(0.5, 1.0);
+    for x in [f64::INFINITY, f64::NEG_INFINITY] {
+        let a = y.atan2(Dual64::from_real(x));
+        assert_eq!(a.real, 0.5f64.atan2(x));
+        assert_eq!(a.dual, 0.0);
+        let h = y.hypot(Dual64::from_real(x));
+        assert_eq!((h.real, h.dual), (f64::INFINITY, 0.0));
+        assert_eq!(y.hypot(Dual64::new(x, 2.0)).dual, 2.0 * x.signum());
+    }
+    let q = y / Dual64::from_real(5e-324);
+    assert_eq!((q.real, q.dual), (f64::INFINITY, f64::INFINITY));
+    // a zero dual part is no perturbation, also where the real part overflows
+    assert_eq!(
+        Dual64::from_real(5e-324).recip(),
+        Dual64::new(f64::INFINITY, 0.0)
+    );
+    assert_eq!(
+        Dual64::from_real(5e-324).powi(-1),
+        Dual64::new(f64::INFINITY, 0.0)
+    );
+    // 1/(0 + εb) keeps its documented IEEE parts: ∞ and −b·∞
+    assert_eq!(
+        Dual64::new(0.0, 1.0).recip(),
+        Dual64::new(f64::INFINITY, f64::NEG_INFINITY)
+    );
+    assert_eq!(
+        Dual64::new(0.0, -1.0).recip(),
+        Dual64::new(f64::INFINITY, f64::INFINITY)
+    );
 }
