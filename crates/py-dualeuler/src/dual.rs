@@ -230,7 +230,8 @@ impl PyDual {
     }
 
     /// ``atan2(self, x)``: the angle of the point ``(x, self)``, with dual part
-    /// ``(x y' - y x') / (x^2 + y^2)``; at the origin the dual part is 0.
+    /// ``(x y' - y x') / (x^2 + y^2)``, accurate also where ``x^2 + y^2`` overflows or
+    /// underflows; at an infinite ``x`` or ``self`` the dual part is its limit 0, at the origin 0.
     fn atan2(&self, x: Operand) -> Self {
         wrap(self.0.atan2(x.value()))
     }
@@ -268,13 +269,14 @@ impl PyDual {
         wrap(self.0.abs())
     }
 
-    /// ``sqrt(self**2 + other**2)`` with dual part ``(x x' + y y') / hypot``.
+    /// ``sqrt(self**2 + other**2)`` with dual part ``(x x' + y y') / hypot``; at an infinite
+    /// operand ``inf`` with the limit of the dual part (``+-y'`` along an infinite ``y``).
     fn hypot(&self, other: Operand) -> Self {
         wrap(self.0.hypot(other.value()))
     }
 
-    /// ``1 / (a + eps b) = 1/a - eps b / a^2``; IEEE values (inf, NaN) at ``a = 0``.
-    /// See ``try_recip``.
+    /// ``1 / (a + eps b) = 1/a - eps b / a^2``; at ``a = 0`` the real part is IEEE ``1/a``
+    /// (+-inf) and the dual part ``-b * inf`` (0 when ``b = 0``). See ``try_recip``.
     fn recip(&self) -> Self {
         wrap(self.0.recip())
     }

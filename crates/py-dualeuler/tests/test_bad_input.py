@@ -166,11 +166,6 @@ RESULT_WORDS = {"conditioning": ("must have shape",), "rms": ("must have shape",
 TRACK_WORDS = {"static_cluster": ("cluster",)}
 OPERAND = {"other": ("unsupported operand", "division")}
 JOINT_WORDS = {"proximal": ("relative rotation",), "distal": ("relative rotation",)}
-# dualeuler-core's dual parts at an infinite or subnormal operand: 0 · inf in the derivative
-# rules gives NaN where the limit is finite (atan2 and hypot at ±inf: 0; a / 5e-324: inf)
-ATAN2_AT_INFINITY = ("x inf", "x -inf")
-HYPOT_AT_INFINITY = ("other inf", "other -inf")
-DIVISION_BY_SUBNORMAL = ("other 5e-324",)
 
 SPECS: list[Spec] = [
     Spec("compose", lambda a: dualeuler.compose(**a),
@@ -209,14 +204,12 @@ SPECS: list[Spec] = [
          arrays=("rotation", "translation", "dual", "rms", "residuals", "valid", "status"),
          aliases=RESULT_WORDS),
     Spec("Dual", lambda a: dualeuler.Dual(**a), const({"real": 0.5, "dual": 2.0})),
-    Spec("Dual.atan2", lambda a: dualeuler.Dual(0.5, 1.0).atan2(a["x"]), const({"x": 2.0}),
-         known=ATAN2_AT_INFINITY),
-    Spec("Dual.hypot", lambda a: dualeuler.Dual(0.5, 1.0).hypot(a["other"]), const({"other": 2.0}),
-         known=HYPOT_AT_INFINITY),
+    Spec("Dual.atan2", lambda a: dualeuler.Dual(0.5, 1.0).atan2(a["x"]), const({"x": 2.0})),
+    Spec("Dual.hypot", lambda a: dualeuler.Dual(0.5, 1.0).hypot(a["other"]), const({"other": 2.0})),
     Spec("Dual.powi", lambda a: dualeuler.Dual(0.5, 1.0).powi(a["n"]), const({"n": 3})),
     Spec("Dual.__add__", lambda a: dualeuler.Dual(0.5, 1.0) + a["other"], const({"other": 2.0}), aliases=OPERAND),
     Spec("Dual.__truediv__", lambda a: dualeuler.Dual(0.5, 1.0) / a["other"],
-         const({"other": 2.0}), aliases=OPERAND, known=DIVISION_BY_SUBNORMAL),
+         const({"other": 2.0}), aliases=OPERAND),
     Spec("Dual.__rtruediv__", lambda a: a["other"] / dualeuler.Dual(0.5, 1.0),
          const({"other": 2.0}), aliases=OPERAND),
     Spec("smooth", lambda a: dualeuler.smooth(**a), signal, arrays=("x",), fixed=("method",),
