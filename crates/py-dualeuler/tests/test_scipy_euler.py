@@ -335,18 +335,24 @@ def test_near_the_lock_the_rotation_and_translation_are_rebuilt(
 ) -> None:
     """scipy ``test_as_euler_degenerate_asymmetric_axes`` and ``..._symmetric_axes`` moved off
     the lock (issue 12's "Done when"): not locked (ours and scipy: neither warns), the rebuilt
-    matrix within scipy's atol 1e-12 (scipy itself stays near 1e-16 there), and the
-    translations, amplified like 1 / conditioning, rebuilding ``t = A(theta) d`` within 1e-12
-    of their own scale (scipy has no translations)."""
+    matrix within scipy's tolerance, and the translations, amplified like 1 / conditioning,
+    rebuilding ``t = A(theta) d`` within 1e-12 of their own scale (scipy has no translations).
+
+    scipy's tolerance (default rtol 6e-8 with atol 1e-12) lets entries near 1 be 6e-8 off; the
+    rotation is also held to its atol alone, which scipy's own ``as_euler`` meets on the same
+    matrices (asserted here; it stays near 1e-16)."""
     R = rotations_from(source, seq, off_the_lock(seq, delta))
     result = dualeuler.extract(seq, R, T)  # a GimbalLockWarning would be an error here
     assert not result.locked.any()
     np.testing.assert_allclose(result.conditioning, np.sin(delta), rtol=1e-6)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        Rotation.from_matrix(R).as_euler(seq)  # scipy too finds these off its lock
+        theirs = Rotation.from_matrix(R).as_euler(seq)  # scipy too finds these off its lock
+    R_scipy = Rotation.from_euler(seq, theirs).as_matrix()
+    np.testing.assert_allclose(R_scipy, R, rtol=0, atol=DEGENERATE_ATOL)
     R2, t2 = dualeuler.compose(seq, result.angles, result.translations)
     np.testing.assert_allclose(R2, R, rtol=SCIPY_RTOL, atol=DEGENERATE_ATOL)
+    np.testing.assert_allclose(R2, R, rtol=0, atol=DEGENERATE_ATOL)
     scale = max(float(np.abs(T).max()), float(np.abs(result.translations).max()))
     np.testing.assert_allclose(t2, np.broadcast_to(T, t2.shape), rtol=0,
                                atol=DEGENERATE_ATOL * scale)
