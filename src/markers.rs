@@ -21,7 +21,7 @@ use crate::anatomy::{AnatomyError, ShankLandmarks, Side, shank_frame};
 use crate::convention::Convention;
 use crate::estimator::{Estimator, FramesError};
 use crate::joint::{JointError, JointOptions, joint_angles};
-use crate::table::dual_angle_cells;
+use crate::table::{csv_table, dual_angle_cells};
 use crate::track::{TrackError, Tracked, track};
 use crate::trial::{Trial, TrialError};
 
@@ -145,20 +145,20 @@ impl RelativeMotion {
     /// The table: [`RELATIVE_CSV_HEADER`], then one line per frame (`NaN` in invalid frames).
     #[must_use]
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(RELATIVE_CSV_HEADER);
-        s.push('\n');
-        for r in &self.rows {
-            s.push_str(&format!(
-                "{},{:.5},{},{},{:.6},{:.6}\n",
-                r.frame,
-                r.time_s,
-                u8::from(r.valid),
-                dual_angle_cells(r.angles_deg, r.displacements_mm),
-                r.shank_rms_mm,
-                r.foot_rms_mm
-            ));
-        }
-        s
+        csv_table(
+            RELATIVE_CSV_HEADER,
+            self.rows.iter().map(|r| {
+                format!(
+                    "{},{:.5},{},{},{:.6},{:.6}",
+                    r.frame,
+                    r.time_s,
+                    u8::from(r.valid),
+                    dual_angle_cells(r.angles_deg, r.displacements_mm),
+                    r.shank_rms_mm,
+                    r.foot_rms_mm
+                )
+            }),
+        )
     }
 }
 

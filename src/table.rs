@@ -1,5 +1,24 @@
-//! The cells every CSV table of dual Euler angles shares (the marker trials', the ankle and
-//! gimbal studies'): one row's three angles and three translations, in the sequence's order.
+//! What every CSV table of dual Euler angles shares (the marker trials', the ankle and gimbal
+//! studies'): the table's lines, and one row's three angles and three translations, in the
+//! sequence's order.
+
+/// A CSV table: the `header` line, then one line per row.
+///
+/// # Examples
+/// ```
+/// use dualeuler::table::csv_table;
+///
+/// assert_eq!(csv_table("a,b", ["1,2".to_owned(), "3,4".to_owned()]), "a,b\n1,2\n3,4\n");
+/// ```
+#[must_use]
+pub fn csv_table(header: &str, rows: impl IntoIterator<Item = String>) -> String {
+    let mut table = format!("{header}\n");
+    for row in rows {
+        table.push_str(&row);
+        table.push('\n');
+    }
+    table
+}
 
 /// `θ₁,θ₂,θ₃,d₁,d₂,d₃` of one row: angles in degrees, translations in mm, six decimals each
 /// (`NaN` as Rust prints it), comma-separated with no trailing comma.

@@ -76,6 +76,23 @@ fn check_golden(golden: &str, trial: &Trial) -> usize {
     n
 }
 
+/// The shared trial at `rel`, its frame count, label count and rate checked against a header
+/// read by hand or by ezc3d.
+fn shared_trial(rel: &str, frames: usize, labels: usize, rate_hz: f64) -> Trial {
+    let trial = load(&shared(rel));
+    assert_eq!(
+        (trial.frames(), trial.labels.len()),
+        (frames, labels),
+        "{rel}"
+    );
+    assert!(
+        (trial.rate_hz - rate_hz).abs() < 1e-9,
+        "{rel}: {} Hz",
+        trial.rate_hz
+    );
+    trial
+}
+
 #[test]
 fn shared_c3ds_match_ezc3d_values() {
     for (rel, golden, frames, labels, rate, at_least) in [
@@ -128,13 +145,7 @@ fn shared_c3ds_match_ezc3d_values() {
             0,
         ),
     ] {
-        let trial = load(&shared(rel));
-        assert_eq!(
-            (trial.frames(), trial.labels.len()),
-            (frames, labels),
-            "{rel}"
-        );
-        assert!((trial.rate_hz - rate).abs() < 1e-6, "{rel}");
+        let trial = shared_trial(rel, frames, labels, rate);
         assert_eq!(trial.points.len(), frames * labels);
         if !golden.is_empty() {
             assert!(check_golden(golden, &trial) >= at_least, "{rel}");
@@ -217,13 +228,7 @@ fn opensim_trcs_match_their_headers_and_hand_read_values() {
             0.01,
         ),
     ] {
-        let trial = load(&shared(file));
-        assert_eq!(
-            (trial.frames(), trial.labels.len()),
-            (frames, markers),
-            "{file}"
-        );
-        assert!((trial.rate_hz - rate).abs() < 1e-9);
+        let trial = shared_trial(file, frames, markers, rate);
         assert_eq!(trial.labels[0], first);
         let p = trial.point(0, 0);
         for c in 0..3 {

@@ -7,7 +7,7 @@ use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
-use support::{dualeuler, root, scratch, text};
+use support::{assert_contains, dualeuler, root, scratch, text};
 
 #[test]
 fn help_explains_the_conventions() {
@@ -33,7 +33,7 @@ fn help_explains_the_conventions() {
     // no subcommand: the help, and a usage error
     let none = dualeuler(&[]);
     assert_eq!(none.status.code(), Some(2));
-    assert!(text(&none.stderr).contains("Usage"));
+    assert_contains(&none.stderr, "Usage");
 }
 
 #[test]
@@ -64,7 +64,7 @@ fn bad_arguments_exit_with_2() {
         "holograms",
     ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("unknown record format \"holograms\""));
+    assert_contains(&out.stderr, "unknown record format \"holograms\"");
 }
 
 #[test]
@@ -97,18 +97,14 @@ fn bad_capture_files_exit_with_3() {
     let missing = dir.join("missing.bin");
     let out = dualeuler(&["replay", missing.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(3));
-    assert!(
-        text(&out.stderr).contains("cannot use"),
-        "{}",
-        text(&out.stderr)
-    );
+    assert_contains(&out.stderr, "cannot use");
     // a .bin whose sidecar is not a capture header
     let junk = dir.join("junk.bin");
     std::fs::write(&junk, [0x80u8, 1, 2, 3]).unwrap();
     std::fs::write(dir.join("junk.meta"), "this is not a sidecar\n").unwrap();
     let out = dualeuler(&["replay", junk.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(3), "{}", text(&out.stderr));
-    assert!(text(&out.stderr).contains("junk.bin"));
+    assert_contains(&out.stderr, "junk.bin");
 }
 
 /// A short gimbal protocol: every 17th step, 2 records a step, 5 initial records.
@@ -435,7 +431,7 @@ fn record_replay(emulate: &[&str], record: &[&str], bin: &std::path::Path) -> St
     emulator.wait().unwrap();
     assert!(recorded.status.success(), "{}", text(&recorded.stderr));
     let captured = format!("captured {} records", record[1]);
-    assert!(text(&recorded.stderr).contains(&captured));
+    assert_contains(&recorded.stderr, &captured);
     let replay = dualeuler(&["replay", out]);
     assert!(replay.status.success(), "{}", text(&replay.stderr));
     text(&replay.stdout)
@@ -496,18 +492,10 @@ fn emulate_per_bird_ports_prints_every_port() {
     // a standalone Bird has no per-bird ports; an unknown wiring lists the names
     let standalone = dualeuler(&["emulate", "--ports", "per-bird", "--seconds", "0"]);
     assert_eq!(standalone.status.code(), Some(2));
-    assert!(
-        text(&standalone.stderr).contains("standalone"),
-        "{}",
-        text(&standalone.stderr)
-    );
+    assert_contains(&standalone.stderr, "standalone");
     let unknown = dualeuler(&["emulate", "--ports", "both"]);
     assert_eq!(unknown.status.code(), Some(2));
-    assert!(
-        text(&unknown.stderr).contains("single, per-bird"),
-        "{}",
-        text(&unknown.stderr)
-    );
+    assert_contains(&unknown.stderr, "single, per-bird");
 }
 
 #[test]
@@ -525,11 +513,7 @@ fn examine_and_stream_a_flock() {
     assert!(report.contains("status 0x"), "{report}");
     assert!(report.contains("master true"), "{report}");
     assert!(report.contains("error register: no error"), "{report}");
-    assert!(
-        text(&examine.stderr).contains("unit 2: running true"),
-        "{}",
-        text(&examine.stderr)
-    );
+    assert_contains(&examine.stderr, "unit 2: running true");
     assert!(stream.status.success(), "{}", text(&stream.stderr));
     let csv = text(&stream.stdout);
     let rows: Vec<&str> = csv.lines().skip(1).collect();

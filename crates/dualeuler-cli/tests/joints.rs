@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use dualeuler::trial::Trial;
-use support::{dualeuler, root, scratch, text};
+use support::{assert_contains, dualeuler, root, scratch, text};
 
 fn shared(rel: &str) -> PathBuf {
     root().join("../shared/data").join(rel)
@@ -126,11 +126,7 @@ fn plug_in_gait_knee_through_the_command_is_vicons_stored_knee_angles() {
     // FunctionalWalk has three right and three left foot strikes (ezc3d's EVENT group):
     // two cycles each
     let run = knee(&[&shared("BTKData/FunctionalWalk.c3d")], "right", &out, &[]);
-    assert!(
-        text(&run.stdout).contains("438 frames, 438 valid, 2 cycles"),
-        "{}",
-        text(&run.stdout)
-    );
+    assert_contains(&run.stdout, "438 frames, 438 valid, 2 cycles");
 }
 
 #[test]
@@ -201,11 +197,7 @@ fn an_unknown_marker_is_one_line_naming_the_nearest_labels() {
     let bad = ["origin=RKNE,x=RANK", "vicon:RTI", "plug-in-gait-knee"];
     let run = joints(&[&file], bad, "right", &out, &[]);
     assert_eq!(run.status.code(), Some(2));
-    assert!(
-        text(&run.stderr).contains("expected HEAD-TAIL"),
-        "{}",
-        text(&run.stderr)
-    );
+    assert_contains(&run.stderr, "expected HEAD-TAIL");
 }
 
 #[test]
@@ -232,7 +224,7 @@ fn a_bad_file_among_good_ones_does_not_stop_them() {
     assert_eq!(lines.len(), 2, "{stderr}");
     assert!(lines[0].contains("half.c3d: truncated C3D"), "{stderr}");
     assert_eq!(lines[1], "dualeuler: 1 of 3 files failed");
-    assert!(text(&run.stdout).contains("2 of 3 files written, 1 failed"));
+    assert_contains(&run.stdout, "2 of 3 files written, 1 failed");
     for stem in ["Movement_trial", "FunctionalWalk"] {
         let (_, rows) = read_csv(&out.join(format!("{stem}.plug-in-gait-knee.right.csv")));
         assert!(rows.len() > 300);

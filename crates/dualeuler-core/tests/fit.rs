@@ -3,10 +3,10 @@
 
 use approx::assert_relative_eq;
 use dualeuler_core::{
-    BatchOutput, FitError, FitInput, FitOptions, FitReference, FrameStatus, MIN_MARKERS, fit_batch,
-    fit_frame,
+    BatchOutput, FitError, FitInput, FitOptions, FitReference, FitReport, FrameStatus, MIN_MARKERS,
+    fit_batch, fit_frame,
 };
-use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+use nalgebra::{Matrix3, RealField, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 
 mod support;
@@ -208,6 +208,14 @@ fn moved(reference: &[Vector3<f64>], r: &Rotation3<f64>, t: Vector3<f64>) -> Vec
     reference.iter().map(|p| r * p + t).collect()
 }
 
+/// The unweighted fit of one frame with the default options, without residuals.
+fn fit_unweighted<T: RealField + Copy>(
+    reference: &[Vector3<T>],
+    current: &[Vector3<T>],
+) -> Result<FitReport<T>, FitError> {
+    fit_frame(reference, current, None, None, &FitOptions::default())
+}
+
 fn nan3() -> Vector3<f64> {
     Vector3::repeat(f64::NAN)
 }
@@ -235,14 +243,7 @@ fn missing_markers_are_fitted_from_the_others() {
     // a missing reference marker is left out the same way
     let mut reference_missing = reference.clone();
     reference_missing[2] = nan3();
-    let fit = fit_frame(
-        &reference_missing,
-        &moved(&reference, &r, t),
-        None,
-        None,
-        &FitOptions::default(),
-    )
-    .unwrap();
+    let fit = fit_unweighted(&reference_missing, &moved(&reference, &r, t)).unwrap();
     assert_eq!(fit.markers_used, 4);
     assert_relative_eq!(fit.rotation, r, epsilon = EPS_RECOVER);
 }
@@ -255,7 +256,7 @@ fn reflected_clouds_still_give_a_proper_rotation() {
         .iter()
         .map(|p| Vector3::new(-p.x, p.y, p.z))
         .collect();
-    let fit = fit_frame(&reference, &current, None, None, &FitOptions::default()).unwrap();
+    let fit = fit_unweighted(&reference, &current).unwrap();
     let m = fit.rotation.matrix();
     assert_relative_eq!(m.determinant(), 1.0, epsilon = 1e-12);
     assert_relative_eq!(m * m.transpose(), Matrix3::identity(), epsilon = 1e-12);
@@ -267,7 +268,7 @@ fn too_few_markers() {
     let r = Rotation3::identity();
     let two = &reference[..2];
     assert_eq!(
-        fit_frame(two, two, None, None, &FitOptions::default()),
+        fit_unweighted(two, two),
         Err(FitError::TooFewMarkers {
             needed: MIN_MARKERS,
             got: 2
@@ -306,7 +307,7 @@ fn collinear_and_coincident_markers() {
     let line: Vec<_> = (0..4)
         .map(|k| Vector3::new(1.0, 2.0, 3.0) * k as f64)
         .collect();
-    match fit_frame(&line, &line, None, None, &FitOptions::default()) {
+    match fit_unweighted(&line, &line) {
         Err(FitError::Collinear { ratio, tolerance }) => {
             assert!(ratio < 1e-7);
             assert_eq!(tolerance, 1e-2);
@@ -320,7 +321,7 @@ fn collinear_and_coincident_markers() {
     near[1] = Vector3::new(100.0, 0.0, 0.0);
     near[2] = Vector3::new(200.0, -0.1, 0.0);
     assert!(matches!(
-        fit_frame(&near, &near, None, None, &FitOptions::default()),
+        fit_unweighted(&near, &near),
         Err(FitError::Collinear { .. })
     ));
     // ... accepted with a looser, documented tolerance
@@ -330,7 +331,7 @@ fn collinear_and_coincident_markers() {
     assert!(fit_frame(&near, &near, None, None, &loose).is_ok());
     let same = vec![Vector3::new(500.0, 20.0, 3.0); 4];
     assert_eq!(
-        fit_frame(&same, &same, None, None, &FitOptions::default()),
+        fit_unweighted(&same, &same),
         Err(FitError::Collinear {
             ratio: 0.0,
             tolerance: 1e-2
@@ -343,7 +344,7 @@ fn collinear_and_coincident_markers() {
     current[2] = nan3();
     current[3] = nan3();
     assert!(matches!(
-        fit_frame(&reference, &current, None, None, &FitOptions::default()),
+        fit_unweighted(&reference, &current),
         Err(FitError::Collinear { .. })
     ));
 }
@@ -353,7 +354,7 @@ fn degenerate_current_cloud() {
     let reference = cube();
     let current = vec![Vector3::new(1.0, 2.0, 3.0); 4];
     assert!(matches!(
-        fit_frame(&reference, &current, None, None, &FitOptions::default()),
+        fit_unweighted(&reference, &current),
         Err(FitError::Degenerate { .. })
     ));
 }
@@ -602,14 +603,7 @@ fn dual_matrix_is_r_plus_eps_t_cross_r() {
     let reference = cube();
     let r = Rotation3::from_euler_angles(0.2, 0.1, -0.3);
     let t = Vector3::new(4.0, 5.0, 6.0);
-    let fit = fit_frame(
-        &reference,
-        &moved(&reference, &r, t),
-        None,
-        None,
-        &FitOptions::default(),
-    )
-    .unwrap();
+    let fit = fit_unweighted(&reference, &moved(&reference, &r, t)).unwrap();
     let m = fit.dual_matrix();
     assert_relative_eq!(m.real, *r.matrix(), epsilon = EPS_RECOVER);
     assert_relative_eq!(
@@ -626,7 +620,7 @@ fn f32_fit() {
     let r = Rotation3::from_euler_angles(0.5f32, -0.3, 2.0);
     let t = Vector3::new(1.0f32, 2.0, 3.0);
     let current: Vec<_> = reference.iter().map(|p| r * p + t).collect();
-    let fit = fit_frame(&reference, &current, None, None, &FitOptions::default()).unwrap();
+    let fit = fit_unweighted(&reference, &current).unwrap();
     assert_relative_eq!(fit.rotation, r, epsilon = EPS_F32);
     assert_relative_eq!(fit.translation, t, epsilon = EPS_F32 * 10.0);
 }

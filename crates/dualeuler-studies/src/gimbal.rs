@@ -78,7 +78,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use dualeuler::estimator::Estimator;
 use dualeuler::sqp::{SqpError, SqpSolver};
-use dualeuler::table::dual_angle_cells;
+use dualeuler::table::{csv_table, dual_angle_cells};
 
 /// Thread pitch of every gimbal axis: 1.2 mm per turn (Section 3.1).
 pub const PITCH_MM: f64 = 1.2;
@@ -795,13 +795,8 @@ pub fn format_table(tables: &[(Estimator, ErrorTable)]) -> String {
 /// The per-step results as CSV: one line per step and estimator, angles in degrees, mm.
 #[must_use]
 pub fn format_csv(results: &[(Estimator, Vec<StepResult>)]) -> String {
-    let mut out = String::from(
-        "estimator,step,turns,theta_z_deg,theta_y_deg,theta_x_deg,d_z_mm,d_y_mm,d_x_mm,\
-         est_theta_z_deg,est_theta_y_deg,est_theta_x_deg,est_d_z_mm,est_d_y_mm,est_d_x_mm,\
-         err_rot_z_deg,err_rot_y_deg,err_rot_x_deg,err_tr_z_mm,err_tr_y_mm,err_tr_x_mm,converged\n",
-    );
-    for (estimator, rows) in results {
-        for (i, r) in rows.iter().enumerate() {
+    let rows = results.iter().flat_map(|(estimator, rows)| {
+        rows.iter().enumerate().map(move |(i, r)| {
             let mut cells = vec![
                 label(estimator).replace(' ', "-"),
                 (i + 1).to_string(),
@@ -813,8 +808,13 @@ pub fn format_csv(results: &[(Estimator, Vec<StepResult>)]) -> String {
             cells.extend(r.rotation_error_deg.map(|e| format!("{e:.3e}")));
             cells.extend(r.translation_error_mm.map(|e| format!("{e:.3e}")));
             cells.push(r.converged.to_string());
-            let _ = writeln!(out, "{}", cells.join(","));
-        }
-    }
-    out
+            cells.join(",")
+        })
+    });
+    csv_table(
+        "estimator,step,turns,theta_z_deg,theta_y_deg,theta_x_deg,d_z_mm,d_y_mm,d_x_mm,\
+         est_theta_z_deg,est_theta_y_deg,est_theta_x_deg,est_d_z_mm,est_d_y_mm,est_d_x_mm,\
+         err_rot_z_deg,err_rot_y_deg,err_rot_x_deg,err_tr_z_mm,err_tr_y_mm,err_tr_x_mm,converged",
+        rows,
+    )
 }

@@ -11,10 +11,9 @@ use std::time::Duration;
 
 use fob_driver::capture::{BLOCK_RECORDS, CaptureHeader, CaptureWriter, index_path};
 use fob_driver::codec::encode_record;
-use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, VirtualPort};
+use fob_driver::emulator::Counter;
 use fob_driver::{
-    BirdLayout, Error, Flock, Layout, Options, QuaternionConvention, RecordFormat, Replay,
-    TimedRecord,
+    BirdLayout, Error, Layout, Options, QuaternionConvention, RecordFormat, Replay, TimedRecord,
 };
 
 use support::{data, scratch};
@@ -117,25 +116,10 @@ fn format_2_fixture_replays_to_the_independent_decoder_rows() {
     }
 }
 
-/// A two-Bird live capture on the virtual clock: the records as the driver received them.
+/// A two-Bird live capture on the virtual clock, Bird 2 in QUATERNION: the records as the
+/// driver received them.
 fn live_capture(bin: &Path, count: usize) -> Vec<TimedRecord> {
-    let port =
-        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)).unwrap());
-    let mut f = Flock::new(port, Options::default());
-    f.identify().unwrap();
-    f.auto_configure(2).unwrap();
-    f.set_format(2, RecordFormat::Quaternion).unwrap();
-    f.set_group_mode(true).unwrap();
-    f.start_capture(bin, 115_200, 103.3).unwrap();
-    let mut live: Vec<TimedRecord> = f
-        .stream()
-        .unwrap()
-        .take(count)
-        .map(|r| r.unwrap())
-        .collect();
-    live.extend(f.stop().unwrap());
-    f.finish_capture().unwrap();
-    live
+    support::live_capture(bin, Box::new(Counter), (2, RecordFormat::Quaternion), count)
 }
 
 #[test]

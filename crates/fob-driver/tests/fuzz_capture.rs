@@ -16,8 +16,8 @@ use std::io::Read;
 use std::sync::OnceLock;
 
 use fob_driver::capture::index_path;
-use fob_driver::emulator::{Counter, Emulator, EmulatorConfig, VirtualPort};
-use fob_driver::{Error, Flock, Options, RecordFormat, Replay};
+use fob_driver::emulator::Counter;
+use fob_driver::{Error, Options, RecordFormat, Replay};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 
@@ -35,19 +35,12 @@ fn fixture() -> &'static Fixture {
             std::env::temp_dir().join(format!("fob-driver-{}-fuzz-capture", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let bin = dir.join("capture.bin");
-        let port =
-            VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(Counter)).unwrap());
-        let mut f = Flock::new(port, Options::default());
-        f.identify().unwrap();
-        f.auto_configure(2).unwrap();
-        f.set_format(1, RecordFormat::PositionAngles).unwrap();
-        f.set_group_mode(true).unwrap();
-        f.start_capture(&bin, 115_200, 103.3).unwrap();
-        for r in f.stream().unwrap().take(700) {
-            r.unwrap();
-        }
-        f.stop().unwrap();
-        f.finish_capture().unwrap();
+        support::live_capture(
+            &bin,
+            Box::new(Counter),
+            (1, RecordFormat::PositionAngles),
+            700,
+        );
         let fixture = Fixture {
             bin: std::fs::read(&bin).unwrap(),
             idx: std::fs::read(index_path(&bin)).unwrap(),

@@ -10,12 +10,12 @@ use std::path::Path;
 use std::time::Duration;
 
 use fob_driver::capture::sidecar_path;
-use fob_driver::emulator::{Emulator, EmulatorConfig, Scripted, VirtualPort};
+use fob_driver::emulator::Scripted;
 use fob_driver::record::EulerAngles;
-use fob_driver::{Flock, Options, RecordFormat, Replay, TimedRecord};
+use fob_driver::{Options, RecordFormat, Replay, TimedRecord};
 use nalgebra::{Isometry3, Vector3};
 
-use support::{data, scratch};
+use support::{data, live_capture, scratch};
 
 /// Slow sinusoids about a working point, different per Bird (shank, foot, stylus-like).
 fn motion() -> Scripted<impl FnMut(u8, Duration) -> Isometry3<f64> + Send> {
@@ -120,21 +120,9 @@ fn flock_over_replay_yields_the_same_records() {
 #[test]
 fn live_capture_replays_to_what_was_received() {
     let bin = scratch("live");
-    let port =
-        VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), Box::new(motion())).unwrap());
-    let mut f = Flock::new(port, Options::default());
-    f.identify().unwrap();
-    f.auto_configure(2).unwrap();
-    f.set_format(2, RecordFormat::Quaternion).unwrap();
-    f.set_group_mode(true).unwrap();
-    f.start_capture(&bin, 115_200, 103.3).unwrap();
-    let live: Vec<TimedRecord> = f.stream().unwrap().take(200).map(|r| r.unwrap()).collect();
-    let tail = f.stop().unwrap();
-    f.finish_capture().unwrap();
+    let all = live_capture(&bin, Box::new(motion()), (2, RecordFormat::Quaternion), 200);
     let out = Replay::open(&bin).unwrap().decode(Options::default());
     assert!(!out.summary.truncated, "{:?}", out.summary);
-    let mut all = live.clone();
-    all.extend(tail);
     // The capture holds everything received, the stop reply included, at the receive
     // times to the nearest byte time (86.8 µs at 115 200 baud).
     let replayed = &out.records[..all.len()];

@@ -12,7 +12,7 @@ use fob_driver::{
     DecodeError, Error, Flock, Hemisphere, Options, Parameter, RecordFormat, Reply, Scale,
     Transport,
 };
-use support::{Script, Step, step};
+use support::{Script, Step, step, stream_records};
 
 fn pq_record(words: &[i16], addr: u8) -> Vec<u8> {
     let mut v = Vec::new();
@@ -101,12 +101,7 @@ fn flock_auto_config_group_stream_three_birds() {
     f.set_hemisphere(1, Hemisphere::Lower).unwrap();
     f.set_group_mode(true).unwrap();
     f.set_report_rate(ReportRate::Every1).unwrap();
-    let got: Vec<_> = f
-        .stream()
-        .unwrap()
-        .take(6)
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let got = stream_records(&mut f, 6).unwrap();
     assert_eq!(
         got.iter().map(|r| r.record.bird).collect::<Vec<_>>(),
         [1, 2, 3, 1, 2, 3]

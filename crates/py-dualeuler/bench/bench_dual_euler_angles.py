@@ -55,6 +55,20 @@ def median_seconds(f: Callable[[], object], repeats: int) -> tuple[float, float]
     return statistics.median(wall), statistics.median(cpu)
 
 
+def bench_parser(doc: str | None) -> argparse.ArgumentParser:
+    """The options every bench takes, ``--frames`` and ``--repeats``; the description is the
+    first line of `doc` (the bench's docstring)."""
+    parser = argparse.ArgumentParser(description=(doc or "").splitlines()[0])
+    parser.add_argument("--frames", type=int, default=1_000_000)
+    parser.add_argument("--repeats", type=int, default=5)
+    return parser
+
+
+def fixed_rng() -> np.random.Generator:
+    """The benches' generator: a fixed seed, the same frames on every run."""
+    return np.random.default_rng(2002)
+
+
 def numpy_svd_fit(reference: Floats, markers: Floats) -> tuple[Floats, Floats]:
     """Kabsch by numpy's batched SVD: R maximising tr(R H), H = sum x y^T, with the guard."""
     c0 = reference.mean(axis=0)
@@ -85,15 +99,13 @@ def scipy_loop_fit(reference: Floats, markers: Floats) -> tuple[Floats, Floats]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("--frames", type=int, default=1_000_000)
+    parser = bench_parser(__doc__)
     parser.add_argument("--scipy-frames", type=int, default=20_000)
-    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seq", default="ZYX")
     args = parser.parse_args()
     n, seq = args.frames, args.seq
 
-    rng = np.random.default_rng(2002)  # fixed seed: the same frames on every run
+    rng = fixed_rng()
     reference = np.array([[0.0, 0, 0], [30, 0, 0], [0, 30, 0], [10, 10, 25]])
     rotation = Rotation.random(n, random_state=rng)
     t_true = rng.uniform(-100.0, 100.0, size=(n, 3))

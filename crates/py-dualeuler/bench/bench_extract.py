@@ -8,39 +8,25 @@ the venv that scripts/test-python.sh builds)
 scipy's as_euler computes the rotation angles only; dualeuler.extract computes the angles
 and the three translations (dual parts), checks and re-orthonormalises every rotation, and
 reports conditioning and lock flags. The comparison is therefore conservative for dualeuler.
-Wall-clock figures on a shared 2-core machine are noisy: the median of several runs is shown.
+Wall-clock figures on a shared 2-core machine are noisy: the median of several runs, wall
+clock and CPU (process) time (the timer of bench_dual_euler_angles.py).
 """
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
-from collections.abc import Callable
-
 import numpy as np
+from bench_dual_euler_angles import bench_parser, fixed_rng, median_seconds
 from scipy.spatial.transform import Rotation
 
 import dualeuler
 
 
-def median_seconds(f: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=1_000_000)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser = bench_parser(__doc__)
     parser.add_argument("--seq", default="ZYX")
     args = parser.parse_args()
 
-    rng = np.random.default_rng(2002)  # fixed seed: the same frames on every run
+    rng = fixed_rng()
     rotation = Rotation.random(args.frames, random_state=rng)
     R = rotation.as_matrix()
     t = rng.uniform(-100.0, 100.0, size=(args.frames, 3))
@@ -65,10 +51,19 @@ def main() -> None:
         ("scipy Rotation.from_matrix(R).as_euler(seq)", scipy_s),
         ("scipy rotation.as_euler(seq) (quaternions given)", scipy_angles_only_s),
     ]
-    for name, s in rows:
-        print(f"  {name:<50} {s * 1e3:9.1f} ms  {n / s / 1e6:7.2f} Mframes/s")
-    print(f"ratio scipy from_matrix+as_euler / dualeuler.extract: {scipy_s / ours_s:.2f}")
-    print(f"ratio scipy as_euler alone / dualeuler.extract:        {scipy_angles_only_s / ours_s:.2f}")
+    for name, (wall, cpu) in rows:
+        print(
+            f"  {name:<50} wall {wall * 1e3:9.1f} ms {n / wall / 1e6:7.2f} Mframes/s"
+            f"  cpu {cpu * 1e3:9.1f} ms {n / cpu / 1e6:7.2f} Mframes/s"
+        )
+    for label, theirs_s in [
+        ("scipy from_matrix+as_euler", scipy_s),
+        ("scipy as_euler alone", scipy_angles_only_s),
+    ]:
+        print(
+            f"ratio {label} / dualeuler.extract: wall {theirs_s[0] / ours_s[0]:.2f}"
+            f"  cpu {theirs_s[1] / ours_s[1]:.2f}"
+        )
     print(f"max |angle difference| to scipy: {diff:.2e} rad")
 
 

@@ -15,24 +15,21 @@ wall clock and CPU (process) time (the timer of bench_dual_euler_angles.py).
 
 from __future__ import annotations
 
-import argparse
 import warnings
 
 import numpy as np
-from bench_dual_euler_angles import median_seconds
+from bench_dual_euler_angles import bench_parser, fixed_rng, median_seconds
 from scipy.spatial.transform import Rotation
 
 import dualeuler
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=1_000_000)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser = bench_parser(__doc__)
     parser.add_argument("--convention", default="plug-in-gait-knee")
     args = parser.parse_args()
 
-    rng = np.random.default_rng(2002)  # fixed seed: the same frames on every run
+    rng = fixed_rng()
     n = args.frames
     Rp = Rotation.random(n, random_state=rng).as_matrix()
     Rd = Rotation.random(n, random_state=rng).as_matrix()

@@ -35,16 +35,24 @@ def expected_count(a: int | None, b: int | None) -> int | None:
     return max(a or 1, b or 1)
 
 
+Case = tuple[np.ndarray, np.ndarray, int | None]
+"""Angles, translations and the frame count they broadcast to (None: a single frame)."""
+
+
+@st.composite
+def angles_and_translations(draw: st.DrawFn) -> Case:
+    """A `Case` of the frame counts `frame_counts` draws."""
+    a_count, t_count = draw(frame_counts())
+    angles = draw(vectors(a_count, angle_values))
+    translations = draw(vectors(t_count, length_values))
+    return angles, translations, expected_count(a_count, t_count)
+
+
 @settings(max_examples=60, deadline=None)
-@given(st.sampled_from(SEQUENCES), frame_counts(), st.data())
-def test_compose_shapes_and_broadcasting(
-    seq: str, counts: tuple[int | None, int | None], data: st.DataObject
-) -> None:
-    a_count, t_count = counts
-    angles = data.draw(vectors(a_count, angle_values))
-    translations = data.draw(vectors(t_count, length_values))
+@given(st.sampled_from(SEQUENCES), angles_and_translations())
+def test_compose_shapes_and_broadcasting(seq: str, case: Case) -> None:
+    angles, translations, n = case
     R, t = dualeuler.compose(seq, angles, translations)
-    n = expected_count(a_count, t_count)
     assert R.shape == ((3, 3) if n is None else (n, 3, 3))
     assert t.shape == ((3,) if n is None else (n, 3))
     assert R.dtype == t.dtype == np.float64
@@ -58,21 +66,16 @@ def test_compose_shapes_and_broadcasting(
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.sampled_from(SEQUENCES), frame_counts(), st.data())
-def test_extract_shapes_and_round_trip(
-    seq: str, counts: tuple[int | None, int | None], data: st.DataObject
-) -> None:
-    r_count, t_count = counts
-    angles = data.draw(vectors(r_count, angle_values))
+@given(st.sampled_from(SEQUENCES), angles_and_translations())
+def test_extract_shapes_and_round_trip(seq: str, case: Case) -> None:
+    angles, t, n = case
     R, _ = dualeuler.compose(seq, angles, np.zeros(3))
-    t = data.draw(vectors(t_count, length_values))
     with np.errstate(all="ignore"):
         import warnings
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", dualeuler.GimbalLockWarning)
             result = dualeuler.extract(seq, R, t)
-    n = expected_count(r_count, t_count)
     vec = (3,) if n is None else (n, 3)
     scalar = () if n is None else (n,)
     assert result.angles.shape == result.translations.shape == result.unrepresented.shape == vec
@@ -91,13 +94,10 @@ def test_extract_shapes_and_round_trip(
 
 
 @settings(max_examples=40, deadline=None)
-@given(frame_counts(), st.data())
-def test_motion_functions_shapes(counts: tuple[int | None, int | None], data: st.DataObject) -> None:
-    r_count, t_count = counts
-    angles = data.draw(vectors(r_count, angle_values))
+@given(angles_and_translations())
+def test_motion_functions_shapes(case: Case) -> None:
+    angles, t, n = case
     R, _ = dualeuler.compose("XYZ", angles, np.zeros(3))
-    t = data.draw(vectors(t_count, length_values))
-    n = expected_count(r_count, t_count)
     vec = (3,) if n is None else (n, 3)
     mat = (3, 3) if n is None else (n, 3, 3)
     scalar = () if n is None else (n,)

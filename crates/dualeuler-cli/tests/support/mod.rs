@@ -26,6 +26,13 @@ pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
+/// Asserts that an output's bytes contain `expected`, showing the whole output otherwise.
+#[track_caller]
+pub fn assert_contains(output: &[u8], expected: &str) {
+    let output = text(output);
+    assert!(output.contains(expected), "{expected:?} not in:\n{output}");
+}
+
 /// A fresh scratch directory for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dualeuler-cli-{}-{name}", std::process::id()));

@@ -78,7 +78,7 @@ use dualeuler::estimator::{Estimator, FitStatus};
 use dualeuler::pipeline::{PipelineError, dual_euler_angles};
 use dualeuler::pivot::{PivotCalibration, PivotError, PivotOptions, pivot_calibration};
 use dualeuler::spline::{SmoothError, SplineOptions, smooth_trajectory};
-use dualeuler::table::dual_angle_cells;
+use dualeuler::table::{csv_table, dual_angle_cells};
 
 pub use manifest::{DigitisedPoint, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest, Window};
 
@@ -995,20 +995,18 @@ impl StudyResult {
     /// The table of all trials: [`CSV_HEADER`], then one line per frame.
     #[must_use]
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(CSV_HEADER);
-        s.push('\n');
-        for t in &self.trials {
-            for r in &t.rows {
-                s.push_str(&format!(
-                    "{},{:.5},{},{:.6}\n",
+        let rows = self.trials.iter().flat_map(|t| {
+            t.rows.iter().map(|r| {
+                format!(
+                    "{},{:.5},{},{:.6}",
                     t.name,
                     r.time_s,
                     dual_angle_cells(r.angles_deg, r.displacements_mm),
                     r.fit_rms_mm
-                ));
-            }
-        }
-        s
+                )
+            })
+        });
+        csv_table(CSV_HEADER, rows)
     }
 }
 

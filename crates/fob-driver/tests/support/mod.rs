@@ -1,7 +1,10 @@
 //! Shared helpers for the fob-driver integration tests.
 #![allow(dead_code)]
 
+use std::path::Path;
+
 use fob_driver::codec::encode_record;
+use fob_driver::emulator::{Emulator, EmulatorConfig, MotionSource, VirtualPort};
 use fob_driver::{
     BirdLayout, DecodeError, Decoder, Error, Flock, Layout, Options, Record, RecordFormat,
     TimedRecord, Transport,
@@ -45,6 +48,28 @@ pub fn fixed_cases(cases: u32, seed: u64) -> Config {
 /// The first `n` records `f` streams (the stream left running), or the first error.
 pub fn stream_records<T: Transport>(f: &mut Flock<T>, n: usize) -> Result<Vec<TimedRecord>, Error> {
     f.stream()?.take(n).collect()
+}
+
+/// A finished live capture at `bin` of two Birds in group mode on the virtual clock, Bird
+/// `bird` in `format`: the `count` records streamed and those of the stop reply, as the driver
+/// received them.
+pub fn live_capture(
+    bin: &Path,
+    motion: Box<dyn MotionSource>,
+    (bird, format): (u8, RecordFormat),
+    count: usize,
+) -> Vec<TimedRecord> {
+    let port = VirtualPort::new(Emulator::new(EmulatorConfig::flock(2), motion).unwrap());
+    let mut f = Flock::new(port, Options::default());
+    f.identify().unwrap();
+    f.auto_configure(2).unwrap();
+    f.set_format(bird, format).unwrap();
+    f.set_group_mode(true).unwrap();
+    f.start_capture(bin, 115_200, 103.3).unwrap();
+    let mut live = stream_records(&mut f, count).unwrap();
+    live.extend(f.stop().unwrap());
+    f.finish_capture().unwrap();
+    live
 }
 
 /// Parse a hex string like "C8 08 51".
