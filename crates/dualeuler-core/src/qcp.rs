@@ -206,13 +206,26 @@ fn quaternion_to_matrix<T: RealField + Copy>(q: &Vector4<T>, norm2: T) -> Matrix
     )
 }
 
-/// `S / bound`, the cross-covariance in units of its bound `(Σ wᵢ‖xᵢ‖² + Σ wᵢ‖yᵢ‖²) / 2`
-/// (by Cauchy–Schwarz no entry exceeds 1), and the bound that goes with it, 1. The rotation is
-/// the same, and the characteristic polynomial's fourth powers of `S` stay in range at any
-/// marker scale whose squares do (at 1e±100 unnormalised they overflow or underflow).
+/// Whether the cross-covariance's bound `b = (Σ wᵢ‖xᵢ‖² + Σ wᵢ‖yᵢ‖²) / 2` lies outside
+/// `[ε, 1/ε]`, where [`normalised`] divides by it. Inside, the characteristic polynomial's terms
+/// (products of four key-matrix entries, each at most `3b`) stay far inside the range of f64 and
+/// f32; outside, at marker scales such as 1e±100, they would overflow or underflow.
+#[inline(always)]
+pub(crate) fn needs_normalising<T: RealField + Copy>(bound: T) -> bool {
+    let epsilon = T::default_epsilon();
+    !(bound >= epsilon && bound <= T::one() / epsilon)
+}
+
+/// The cross-covariance and its bound, `(S / b, 1)` (by Cauchy–Schwarz no entry exceeds 1) where
+/// [`needs_normalising`], else `(S, b)`: the rotation is the same, and ordinary data is spared
+/// nine divisions.
 #[inline(always)]
 pub(crate) fn normalised<T: RealField + Copy>(s: &Matrix3<T>, bound: T) -> (Matrix3<T>, T) {
-    (s / bound, T::one())
+    if needs_normalising(bound) {
+        (s / bound, T::one())
+    } else {
+        (*s, bound)
+    }
 }
 
 /// The rotation maximising `tr(R S)`, or `None` when no positive start exists or the largest

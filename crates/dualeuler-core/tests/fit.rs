@@ -690,7 +690,9 @@ fn fits_at_extreme_scales_give_the_unscaled_rotation() {
     let options = FitOptions::default();
     let unscaled = fit_frame(&reference, &current, None, None, &options).unwrap();
     assert!((unscaled.rotation.matrix() - r.matrix()).abs().max() < 1e-14);
-    for scale in [1e100, 1e-100, 1e150, 1e-150] {
+    // bound ≈ 2.5e3 scale²: 1e6 and 1e-9 inside the band [ε, 1/ε] left unnormalised, 1e7 and
+    // 1e-10 just outside it
+    for scale in [1e100, 1e-100, 1e150, 1e-150, 1e6, 1e7, 1e-9, 1e-10] {
         let scaled = |v: &[Vector3<f64>]| v.iter().map(|p| p * scale).collect::<Vec<_>>();
         let (r0, r1) = (scaled(&reference), scaled(&current));
         let fit = fit_frame(&r0, &r1, None, None, &options)
@@ -722,4 +724,35 @@ fn fits_at_extreme_scales_give_the_unscaled_rotation() {
     let fitter = FitReference::new(&reference, None, &options).unwrap();
     let far: Vec<Vector3<f64>> = current.iter().map(|p| p * 1e300).collect();
     assert_eq!(fitter.fit(&far, None).unwrap_err(), FitError::Overflow);
+}
+
+#[test]
+fn a_group_mixing_scales_fits_every_frame_as_alone() {
+    // the batch normalises a group's covariances when one lane's bound needs it: the lanes
+    // that do not need it must come out as the frame kernel leaves them (the rotation of a
+    // current cluster scaled by k is the unscaled one's, the bound ≈ 1.2e3 (1 + k²))
+    let reference = cube();
+    let r = Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::new(-1.0, 0.5, 2.0)), 2.1);
+    let current = moved(&reference, &r, Vector3::new(-3.0, 8.0, 1.0));
+    let fitter = FitReference::new(&reference, None, &FitOptions::default()).unwrap();
+    let scales = [1.0, 1e7, 1.0, 1e-3, 1e9, 1.0, 1e3, 1.0, 1e7];
+    let frames: Vec<Vector3<f64>> = scales
+        .iter()
+        .flat_map(|k| current.iter().map(move |p| p * *k))
+        .collect();
+    let out = batch(&fitter, &frames);
+    for (n, (frame, k)) in frames.chunks(reference.len()).zip(scales).enumerate() {
+        let alone = fitter.fit(frame, None).unwrap();
+        assert_eq!(out.status[n], FrameStatus::Valid, "frame {n}");
+        assert_eq!(
+            out.rot[n],
+            *alone.rotation.matrix(),
+            "frame {n} (scale {k:e})"
+        );
+        let worst = (out.rot[n] - r.matrix()).abs().max();
+        assert!(
+            worst < 1e-14,
+            "frame {n} (scale {k:e}): rotation off by {worst:e}"
+        );
+    }
 }

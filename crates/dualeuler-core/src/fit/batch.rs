@@ -10,8 +10,8 @@ use super::{
 };
 use crate::lanes::{Batch, LANES, Lanes, lanes, vectorized};
 use crate::qcp::{
-    NEWTON_ITERATIONS, Polynomial, characteristic, eigen_rotation, key_matrix, newton_step,
-    normalised,
+    NEWTON_ITERATIONS, Polynomial, characteristic, eigen_rotation, key_matrix, needs_normalising,
+    newton_step, normalised,
 };
 
 impl<T: RealField + Copy> FitReference<'_, T> {
@@ -198,23 +198,30 @@ impl<T: RealField + Copy> FitReference<'_, T> {
                 spread_current[l] += y[0] * d[0] + y[1] * d[1] + y[2] * d[2];
             }
         }
-        // normalised by its bound as in `solve_weighted` (an overflowing bound leaves the lane
-        // to the frame-by-frame kernel, which reports it)
+        // normalised by its bound as in `solve_weighted`, only in the rare groups with a lane
+        // that needs it (behind the branch, the divisions are not executed for every group); an
+        // overflowing bound leaves the lane to the frame-by-frame kernel, which reports it
         let half = lit::<T>(0.5);
-        let covariance = |l: usize| {
-            let sl = Matrix3::new(
-                s[0][0][l], s[0][1][l], s[0][2][l], s[1][0][l], s[1][1][l], s[1][2][l], s[2][0][l],
-                s[2][1][l], s[2][2][l],
-            );
-            normalised(&sl, (self.spread + spread_current[l]) * half)
-        };
+        let mut bound = lanes!(|l| (self.spread + spread_current[l]) * half);
+        if bound.iter().any(|&b| needs_normalising(b)) {
+            for l in 0..LANES {
+                let (sl, bl) = normalised(&covariance_of(&s, l), bound[l]);
+                for a in 0..3 {
+                    for b in 0..3 {
+                        s[a][b][l] = sl[(a, b)];
+                    }
+                }
+                bound[l] = bl;
+            }
+        }
+        let covariance = |l: usize| covariance_of(&s, l);
         // QCP's phases across the lanes (`rotation_from_covariance`)
         let (mut c2, mut c1, mut cc0) =
             ([T::zero(); LANES], [T::zero(); LANES], [T::zero(); LANES]);
         let mut lambda = [T::zero(); LANES];
         for l in 0..LANES {
-            let (sl, bound) = covariance(l);
-            let (p, start) = characteristic(&sl, &key_matrix(&sl), bound);
+            let sl = covariance(l);
+            let (p, start) = characteristic(&sl, &key_matrix(&sl), bound[l]);
             (c2[l], c1[l], cc0[l], lambda[l]) = (p.c2, p.c1, p.c0, start);
         }
         let started = lanes!(bool | l | lambda[l] > T::zero());
@@ -237,7 +244,7 @@ impl<T: RealField + Copy> FitReference<'_, T> {
         let mut rotation = [[T::zero(); LANES]; 9];
         let mut covered = [false; LANES];
         for l in 0..LANES {
-            let (r, separated) = eigen_rotation(&key_matrix(&covariance(l).0), lambda[l]);
+            let (r, separated) = eigen_rotation(&key_matrix(&covariance(l)), lambda[l]);
             for e in 0..9 {
                 rotation[e][l] = r[e];
             }
@@ -282,6 +289,12 @@ impl<T: RealField + Copy> FitReference<'_, T> {
             covered,
         }
     }
+}
+
+/// Lane `l` of the cross-covariance held as lanes (`s[a][b][l]`).
+#[inline(always)]
+fn covariance_of<T: RealField + Copy>(s: &[[Lanes<T>; 3]; 3], l: usize) -> Matrix3<T> {
+    Matrix3::from_fn(|a, b| s[a][b][l])
 }
 
 /// The rigid motions of [`LANES`] frames fitted at once, with the lanes fitted (see
