@@ -199,8 +199,9 @@ impl<T: RealField + Copy> FitReference<'_, T> {
             }
         }
         // normalised by its bound as in `solve_weighted`, only in the rare groups with a lane
-        // that needs it (behind the branch, the divisions are not executed for every group); an
-        // overflowing bound leaves the lane to the frame-by-frame kernel, which reports it
+        // that needs it: one branch per group (a test per lane was if-converted into divisions
+        // of every lane); an overflowing bound leaves the lane to the frame-by-frame kernel,
+        // which reports it
         let half = lit::<T>(0.5);
         let mut bound = lanes!(|l| (self.spread + spread_current[l]) * half);
         if bound.iter().any(|&b| needs_normalising(b)) {
@@ -214,13 +215,12 @@ impl<T: RealField + Copy> FitReference<'_, T> {
                 bound[l] = bl;
             }
         }
-        let covariance = |l: usize| covariance_of(&s, l);
         // QCP's phases across the lanes (`rotation_from_covariance`)
         let (mut c2, mut c1, mut cc0) =
             ([T::zero(); LANES], [T::zero(); LANES], [T::zero(); LANES]);
         let mut lambda = [T::zero(); LANES];
         for l in 0..LANES {
-            let sl = covariance(l);
+            let sl = covariance_of(&s, l);
             let (p, start) = characteristic(&sl, &key_matrix(&sl), bound[l]);
             (c2[l], c1[l], cc0[l], lambda[l]) = (p.c2, p.c1, p.c0, start);
         }
@@ -244,7 +244,7 @@ impl<T: RealField + Copy> FitReference<'_, T> {
         let mut rotation = [[T::zero(); LANES]; 9];
         let mut covered = [false; LANES];
         for l in 0..LANES {
-            let (r, separated) = eigen_rotation(&key_matrix(&covariance(l)), lambda[l]);
+            let (r, separated) = eigen_rotation(&key_matrix(&covariance_of(&s, l)), lambda[l]);
             for e in 0..9 {
                 rotation[e][l] = r[e];
             }
