@@ -25,8 +25,8 @@ use pyo3::types::{PyIterator, PyTuple};
 use pyo3::{create_exception, intern};
 
 use crate::convert::{
-    AngleUnit, Borrowed, FrameShape, Layout, Nan, borrow_with, check_values, frames_with,
-    matrix_from_rows, non_negative, real_array, to_array, write_rows,
+    AngleUnit, Borrowed, FrameShape, Layout, Nan, borrow_with, broadcast, check_values,
+    frames_with, matrix_from_rows, non_negative, real_array, to_array, write_rows,
 };
 use crate::error::{DualEulerError, FitError, ShapeError, ToPyErr, guarded};
 use crate::extraction::{ExtractSettings, ExtractionArrays, default_lock_threshold};
@@ -172,18 +172,13 @@ impl<'py> SegmentArrays<'py> {
             borrow(&r, FrameShape::Matrix)?,
             borrow(&o, FrameShape::Vector)?,
         );
-        let (nr, no) = (rotation.axis.count, origin.axis.count);
-        let count = match (nr, no) {
-            _ if nr == no => nr,
-            (1, _) => no,
-            (_, 1) => nr,
-            _ => {
-                return Err(ShapeError::new_err(format!(
-                    "{name}: R has {nr} frames and o {no}; expected equal (or one of them a single frame)"
-                )));
-            }
-        };
-        let batched = rotation.axis.batched || origin.axis.batched;
+        // numpy's rule on the frame axis, with the message naming R and o of this segment
+        let (count, batched) = broadcast(&rotation.axis, &origin.axis).map_err(|_| {
+            ShapeError::new_err(format!(
+                "{name}: R has {} frames and o {}; expected equal (or one of them a single frame)",
+                rotation.axis.count, origin.axis.count
+            ))
+        })?;
         Ok(Self {
             rotation,
             origin,
