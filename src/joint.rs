@@ -308,7 +308,9 @@ pub fn joint_angles_each(
             },
         )
         .map_err(|error| match error {
-            BatchError::Frame { index, error } => culprit(proximal, distal, samples[index], error),
+            BatchError::Frame { index, error } => {
+                culprit(proximal, distal, samples[index], error, extract.tolerance)
+            }
             // the two slices are built together
             BatchError::LengthMismatch { .. } => {
                 unreachable!("rotations and translations have one length")
@@ -320,14 +322,14 @@ pub fn joint_angles_each(
 }
 
 /// The error of sample `s`, whose relative rotation failed with `relative`: the frame that is
-/// not a rotation itself when one is not.
+/// not a rotation itself (within the extraction's `tolerance`) when one is not.
 fn culprit(
     proximal: &impl FrameSeries,
     distal: &impl FrameSeries,
     s: usize,
     relative: RotationError,
+    tolerance: f64,
 ) -> JointError {
-    let tolerance = ExtractOptions::<f64>::default().tolerance;
     let own = |frame: Option<(Matrix3<f64>, Vector3<f64>)>| {
         frame.and_then(|(r, _)| validate_rotation(&r, tolerance).err())
     };
