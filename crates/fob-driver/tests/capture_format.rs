@@ -320,15 +320,18 @@ fn an_hour_of_three_birds_has_an_index_under_a_tenth_of_its_data() {
     std::fs::remove_dir_all(bin.parent().unwrap()).unwrap();
 }
 
-/// The format-2 fixture with its header's TOML edited by `edit` (the length line follows).
-fn with_toml(edit: impl Fn(&str) -> String) -> Vec<u8> {
+/// The format-2 fixture with the first `from` in its header's TOML replaced by `to` (the
+/// length line follows).
+fn with_toml(from: &str, to: &str) -> Vec<u8> {
     let file = std::fs::read(data("group3v2.bin")).unwrap();
     let line = file.iter().position(|&b| b == b'\n').unwrap();
     let len: usize = std::str::from_utf8(&file[21..line])
         .unwrap()
         .parse()
         .unwrap();
-    let toml = edit(std::str::from_utf8(&file[line + 1..line + 1 + len]).unwrap());
+    let toml = std::str::from_utf8(&file[line + 1..line + 1 + len])
+        .unwrap()
+        .replacen(from, to, 1);
     let mut out = format!("fob-capture 2 header={}\n{toml}", toml.len()).into_bytes();
     out.extend_from_slice(&file[line + 1 + len..]);
     out
@@ -343,29 +346,23 @@ fn a_damaged_header_is_a_typed_error_naming_the_problem() {
             "header bytes announced, the file ends first",
         ),
         (
-            with_toml(|t| t.replacen("\"position-angles\"", "\"position-angels\"", 1)),
+            with_toml("\"position-angles\"", "\"position-angels\""),
             "unknown record format \"position-angels\"",
         ),
         (
-            with_toml(|t| t.replacen("group = true", "group = false", 1)),
+            with_toml("group = true", "group = false"),
             "3 Birds in a single-Bird capture",
         ),
         (
-            with_toml(|t| t.replacen("scale_inches = 36", "scale_inches = 37", 1)),
+            with_toml("scale_inches = 36", "scale_inches = 37"),
             "no scale of 37 in",
         ),
         (
-            with_toml(|t| t.replacen("baud = 115200", "baud = 2", 1)),
+            with_toml("baud = 115200", "baud = 2"),
             "baud 2 gives no byte time",
         ),
-        (
-            with_toml(|t| t.replacen("master", "mastex", 1)),
-            "unknown field `mastex`",
-        ),
-        (
-            with_toml(|t| t.replacen("baud = 115200\n", "", 1)),
-            "missing field `baud`",
-        ),
+        (with_toml("master", "mastex"), "unknown field `mastex`"),
+        (with_toml("baud = 115200\n", ""), "missing field `baud`"),
         (
             b"fob-capture 2 header=99999999\n".to_vec(),
             "no header length",
