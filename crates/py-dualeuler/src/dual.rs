@@ -126,7 +126,7 @@ impl PyDual {
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let d = slf.get().0;
-        (slf.get_type(), (d.real, d.dual)).into_pyobject(slf.py())
+        crate::protocols::reduce(slf.as_any(), (d.real, d.dual))
     }
 
     fn __add__(&self, other: Operand) -> Self {

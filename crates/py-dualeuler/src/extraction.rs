@@ -16,13 +16,13 @@ use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyIterator, PyTuple};
 
 use crate::convert::{
     AngleUnit, Borrowed, MotionArgs, borrow, flag_field, lead_field, matrix_from_rows, motion_args,
     non_negative, not_contiguous, output, output_to_fill, real_field, sequence,
 };
 use crate::error::{GimbalLockWarning, NonFiniteError, batch_error, guarded};
+use crate::protocols::{pickles_as, unpacks_as};
 
 /// A float64 numpy array of any shape.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
@@ -470,6 +470,9 @@ pub(crate) struct Extraction {
     valid: Py<PyArrayDyn<bool>>,
 }
 
+unpacks_as!(Extraction: angles, translations);
+pickles_as!(Extraction: sequence, angles, translations, conditioning, locked, unrepresented, valid);
+
 #[pymethods]
 impl Extraction {
     /// Builds a result from its arrays (used by pickle); the shapes must agree. Without
@@ -511,24 +514,6 @@ impl Extraction {
             unrepresented: unrepresented.unbind(),
             valid: valid.unbind(),
         })
-    }
-
-    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.angles.bind(py), self.translations.bind(py)])?.try_iter()
-    }
-
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let this = slf.get();
-        let args = (
-            &this.sequence,
-            &this.angles,
-            &this.translations,
-            &this.conditioning,
-            &this.locked,
-            &this.unrepresented,
-            &this.valid,
-        );
-        (slf.get_type(), args).into_pyobject(slf.py())
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {

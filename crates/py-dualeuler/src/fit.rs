@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyIterator, PyTuple};
+use pyo3::types::PyTuple;
 
 use crate::convert::{
     Borrowed, FrameShape, Frames, Layout, Nan, borrow_with, field_array, flag_field, frames_with,
@@ -29,6 +29,7 @@ use crate::convert::{
     shape_text, typed_array,
 };
 use crate::error::{FitError, FitWarning, NonFiniteError, ShapeError, guarded};
+use crate::protocols::{pickles_as, unpacks_as};
 
 /// A float64 numpy array of any shape.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
@@ -436,6 +437,12 @@ pub(crate) struct FitReport {
     constraint_violation: Option<Py<PyArrayDyn<f64>>>,
 }
 
+unpacks_as!(FitReport: rotation, translation);
+pickles_as!(
+    FitReport: rotation, translation, dual, rms, residuals, valid, status, iterations,
+    constraint_violation
+);
+
 #[pymethods]
 impl FitReport {
     /// Builds a report from its arrays (used by pickle); the shapes must agree.
@@ -503,26 +510,6 @@ impl FitReport {
     #[getter]
     fn dual_matrix<'py>(&self, py: Python<'py>) -> (Array<'py>, Array<'py>) {
         (self.rotation.bind(py).clone(), self.dual.bind(py).clone())
-    }
-
-    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.rotation.bind(py), self.translation.bind(py)])?.try_iter()
-    }
-
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let this = slf.get();
-        let args = (
-            &this.rotation,
-            &this.translation,
-            &this.dual,
-            &this.rms,
-            &this.residuals,
-            &this.valid,
-            &this.status,
-            &this.iterations,
-            &this.constraint_violation,
-        );
-        (slf.get_type(), args).into_pyobject(slf.py())
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {

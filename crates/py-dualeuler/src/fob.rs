@@ -24,6 +24,7 @@ use pyo3::types::{PyDict, PyFloat};
 
 use crate::convert::{internal, not_contiguous, output, put_rows};
 use crate::error::guarded;
+use crate::protocols::closes_on_exit;
 
 create_exception!(
     dualeuler._core,
@@ -682,17 +683,9 @@ impl PyFlock {
         }
         Ok(())
     }
-
-    fn __enter__(slf: Bound<'_, Self>) -> Bound<'_, Self> {
-        slf
-    }
-
-    #[pyo3(signature = (*_exc))]
-    fn __exit__(&self, py: Python<'_>, _exc: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
-        self.close(py)?;
-        Ok(false)
-    }
 }
+
+closes_on_exit!(PyFlock);
 
 /// The Flock of Birds emulator, in real time on a pseudo-terminal, for tests and demos
 /// without hardware.
@@ -825,17 +818,9 @@ impl PyEmulator {
         Ok(())
     }
 
-    fn __enter__(slf: Bound<'_, Self>) -> Bound<'_, Self> {
-        slf
-    }
-
-    #[pyo3(signature = (*_exc))]
-    fn __exit__(&self, py: Python<'_>, _exc: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
-        self.close(py)?;
-        Ok(false)
-    }
-
     fn __repr__(&self) -> String {
         format!("Emulator(paths={:?})", self.paths)
     }
 }
+
+closes_on_exit!(PyEmulator);

@@ -21,7 +21,7 @@ use nalgebra::{Matrix3, Vector3};
 use numpy::PyArrayDyn;
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
-use pyo3::types::{PyIterator, PyTuple};
+use pyo3::types::PyTuple;
 use pyo3::{create_exception, intern};
 
 use crate::convert::{
@@ -30,6 +30,7 @@ use crate::convert::{
 };
 use crate::error::{DualEulerError, FitError, ShapeError, ToPyErr, guarded};
 use crate::extraction::{ExtractSettings, ExtractionArrays, default_lock_threshold};
+use crate::protocols::unpacks_as;
 
 create_exception!(
     dualeuler._core,
@@ -71,12 +72,10 @@ pub(crate) struct Frames {
     rms: Option<Py<PyArrayDyn<f64>>>,
 }
 
+unpacks_as!(Frames: rotation, origin);
+
 #[pymethods]
 impl Frames {
-    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.rotation.bind(py), self.origin.bind(py)])?.try_iter()
-    }
-
     fn __len__(&self, py: Python<'_>) -> usize {
         self.valid.bind(py).len().unwrap_or(1)
     }
@@ -442,12 +441,7 @@ pub(crate) struct JointAngles {
     valid: Py<PyArrayDyn<bool>>,
 }
 
-#[pymethods]
-impl JointAngles {
-    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.angles.bind(py), self.translations.bind(py)])?.try_iter()
-    }
-}
+unpacks_as!(JointAngles: angles, translations);
 
 fn names([a, b, c]: [&str; 3]) -> (String, String, String) {
     (a.to_owned(), b.to_owned(), c.to_owned())
@@ -555,12 +549,7 @@ pub(crate) struct Jcs {
     valid: Py<PyArrayDyn<bool>>,
 }
 
-#[pymethods]
-impl Jcs {
-    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyIterator>> {
-        PyTuple::new(py, [self.angles.bind(py), self.translations.bind(py)])?.try_iter()
-    }
-}
+unpacks_as!(Jcs: angles, translations);
 
 /// Grood & Suntay's JCS of ``distal`` relative to ``proximal``: ``e1`` (3,) fixed in the
 /// proximal segment, ``e3`` (3,) fixed in the distal one (not necessarily orthogonal at

@@ -6,7 +6,8 @@
 //! `Trial`, `Event`), [`signals`] (`smooth`, `normalize_cycles`, `pivot_calibration`),
 //! [`joints`] (`segment_frame`, `track`, `joint_angles`, `jcs`), [`fob`] (`dualeuler.fob`:
 //! the Flock of Birds driver), [`command`] (`main`: the `dualeuler` command line),
-//! [`convert`] (array-likes in and out) and [`error`] (the exception classes). Binding decisions: `README.md`.
+//! [`convert`] (array-likes in and out), [`protocols`] (unpacking, pickling, `with`) and
+//! [`error`] (the exception classes). Binding decisions: `README.md`.
 
 use pyo3::prelude::*;
 
@@ -20,6 +21,7 @@ mod fob;
 mod joints;
 mod kinematics;
 mod pipeline;
+mod protocols;
 mod signals;
 mod trial;
 
