@@ -7,6 +7,7 @@
 //! (conventions §5).
 
 use core::fmt;
+use core::hint::select_unpredictable;
 use core::ops::{Mul, Neg, Sub};
 
 use nalgebra::{Matrix3, RealField, Vector3};
@@ -539,21 +540,21 @@ pub fn alternative<T: RealField + Copy>(angles: &DualEulerAngles<T>) -> DualEule
     }
 }
 
-/// `x + 2πn` nearest to `reference`.
+/// `x + 2πn` nearest to `reference` (`x` itself when within π of it).
 #[inline(always)]
 fn unwrap_near<T: RealField + Copy>(x: T, reference: T) -> T {
-    // the common case in a time series needs no rounding (a library call on baseline x86-64)
-    if (reference - x).abs() <= T::pi() {
-        return x;
-    }
-    let turns = ((reference - x) / T::two_pi()).round();
-    x + turns * T::two_pi()
+    // both sides computed, then selected without a branch (a random series would mispredict
+    // it); `round` is one instruction in the batch loops' instruction sets (a library call on
+    // baseline x86-64, which `nearest_to`'s first test keeps off a smooth series)
+    let d = reference - x;
+    let shifted = x + (d * T::two_pi().recip()).round() * T::two_pi();
+    select_unpredictable(d.abs() <= T::pi(), x, shifted)
 }
 
 /// Among the two equivalent solutions of `angles` and their 2π shifts, the one nearest to
 /// `previous` (the angles of the previous frame): the continuity option of conventions §5.
 /// The translations follow the chosen solution, so the motion is unchanged. Inlined into the
-/// batch loops, so that it gets their instruction set (`round` is then one instruction).
+/// batch loops, so that it gets their instruction set.
 #[must_use]
 #[inline(always)]
 pub fn nearest_to<T: RealField + Copy>(
@@ -573,24 +574,24 @@ pub fn nearest_to<T: RealField + Copy>(
             .zip(previous)
             .fold(T::zero(), |s, (a, &p)| s + (a.real - p) * (a.real - p))
     };
-    let first = shifted(*angles);
-    // within π/4 of the previous frame in every angle, the first solution is the nearer: the
-    // alternative's outer angles then differ by more than 3π/4, so 2·(3π/4)² > 3·(π/4)²
+    // within π/4 of the previous frame in every angle, the angles themselves are the nearest:
+    // no 2π shift is nearer, and the alternative's outer angles differ by more than 3π/4, so
+    // 2·(3π/4)² > 3·(π/4)². One test of all three, not three short-circuit branches: well
+    // predicted on a smooth series, and nothing on its path waits for a rounding.
     let quarter = T::frac_pi_4();
-    if first
+    let near = angles
         .angles
         .iter()
         .zip(previous)
-        .all(|(a, &p)| (a.real - p).abs() < quarter)
-    {
-        return first;
+        .fold(true, |near, (a, &p)| near & ((a.real - p).abs() < quarter));
+    if near {
+        return *angles;
     }
+    // otherwise both solutions are computed and one selected without a branch, which on a
+    // random series would be a coin toss
+    let first = shifted(*angles);
     let second = shifted(alternative(angles));
-    if distance(&second) < distance(&first) {
-        second
-    } else {
-        first
-    }
+    select_unpredictable(distance(&second) < distance(&first), second, first)
 }
 
 /// Why a batch extraction failed.

@@ -507,6 +507,40 @@ proptest! {
     }
 
     #[test]
+    fn nearest_to_is_the_nearest_of_every_solution_and_shift(
+        seq in sequence(), r in rotation(), t in translation(),
+        previous in prop::array::uniform3(-20.0..20.0f64),
+    ) {
+        // the oracle: both solutions, each angle shifted by every 2πn, |n| ≤ 5, nearest kept
+        // (the squared distance is a sum over the angles, so each angle's shift is its own)
+        let e = extract(seq, &DualMatrix3::from_rotation_translation(&r, &t), &ExtractOptions::default()).angles;
+        let two_pi = std::f64::consts::TAU;
+        let nearest_shifts = |angles: [f64; 3]| -> ([f64; 3], f64) {
+            let best: [f64; 3] = std::array::from_fn(|i| {
+                (-5..=5)
+                    .map(|n| angles[i] + two_pi * f64::from(n))
+                    .min_by(|a, b| (a - previous[i]).abs().total_cmp(&(b - previous[i]).abs()))
+                    .unwrap()
+            });
+            let distance = (0..3).map(|i| (best[i] - previous[i]).powi(2)).sum();
+            (best, distance)
+        };
+        let candidates = [e, alternative(&e)].map(|c| (c, nearest_shifts(c.angles())));
+        let chosen = nearest_to(&e, &previous);
+        let distance: f64 = (0..3).map(|i| (chosen.angles()[i] - previous[i]).powi(2)).sum();
+        let least = candidates[0].1.1.min(candidates[1].1.1);
+        prop_assert!(distance <= least + 1e-9, "{distance} > {least}");
+        // where one solution is clearly the nearer, it is the one chosen, translations and all
+        if (candidates[0].1.1 - candidates[1].1.1).abs() > 1e-6 {
+            let (solution, (angles, _)) = if candidates[0].1.1 < candidates[1].1.1 { candidates[0] } else { candidates[1] };
+            for (got, want) in chosen.angles().iter().zip(angles) {
+                prop_assert!((got - want).abs() < 1e-12);
+            }
+            prop_assert_eq!(chosen.displacements(), solution.displacements());
+        }
+    }
+
+    #[test]
     fn composition_is_orthogonal_dual_rotation(seq in sequence(), a in prop::array::uniform3(-4.0..4.0f64), d in prop::array::uniform3(-100.0..100.0f64)) {
         let m = compose(seq, a, d);
         let (e1, e2) = m.orthogonality_residuals();
