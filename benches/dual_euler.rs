@@ -23,6 +23,13 @@ struct Frames {
     translations: Vec<Vector3<f64>>,
 }
 
+impl Frames {
+    /// The rotations and translations, hidden from the optimiser.
+    fn motions(&self) -> (&[Matrix3<f64>], &[Vector3<f64>]) {
+        (black_box(&self.rotations), black_box(&self.translations))
+    }
+}
+
 fn frames(seq: Sequence) -> Frames {
     let mut rng = Rng::new(1647);
     let angles: Vec<[f64; 3]> = (0..FRAMES).map(|_| rng.triple([3.1, 1.5, 3.1])).collect();
@@ -59,14 +66,8 @@ fn bench(c: &mut Criterion) {
     ] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                extract_batch(
-                    seq,
-                    black_box(&f.rotations),
-                    black_box(&f.translations),
-                    &options,
-                    &mut out,
-                )
-                .unwrap();
+                let (rotations, translations) = f.motions();
+                extract_batch(seq, rotations, translations, &options, &mut out).unwrap();
                 black_box(&out);
             });
         });
@@ -78,18 +79,13 @@ fn bench(c: &mut Criterion) {
     let mut locked = vec![false; FRAMES];
     group.bench_function("extract_dual_into_arrays", |b| {
         b.iter(|| {
-            extract_each(
-                seq,
-                black_box(&f.rotations),
-                black_box(&f.translations),
-                &options,
-                |n, e| {
-                    angles[n] = e.angles.angles();
-                    displacements[n] = e.angles.displacements();
-                    conditioning[n] = e.conditioning;
-                    locked[n] = e.locked;
-                },
-            )
+            let (rotations, translations) = f.motions();
+            extract_each(seq, rotations, translations, &options, |n, e| {
+                angles[n] = e.angles.angles();
+                displacements[n] = e.angles.displacements();
+                conditioning[n] = e.conditioning;
+                locked[n] = e.locked;
+            })
             .unwrap();
             black_box((&angles, &displacements, &conditioning, &locked));
         });

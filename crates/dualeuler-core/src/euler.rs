@@ -752,14 +752,7 @@ impl<T: RealField + Copy, K: FnMut(usize, DualEulerExtraction<T>)> Batch
     type Output = Result<(), BatchError>;
     #[inline(always)]
     fn run(self) -> Self::Output {
-        with_constant_sequence!(self.sequence, |SEQUENCE| batch_loop(
-            SEQUENCE,
-            self.rotations,
-            self.translations,
-            self.options,
-            self.continuity,
-            self.sink
-        ))
+        with_constant_sequence!(self.sequence, |SEQUENCE| batch_loop(SEQUENCE, self))
     }
 }
 
@@ -776,27 +769,35 @@ fn check_lengths(rotations: usize, translations: usize, output: usize) -> Result
     }
 }
 
-/// The loop of [`extract_batch`], inlined into each constant-sequence arm: groups of
-/// [`LANES`] frames through [`extract_lanes`], the lanes it does not cover and the last
-/// frames through [`extract_frame`], in frame order.
+/// The loop of [`extract_batch`], inlined into each constant-sequence arm (`sequence` is the
+/// arm's constant, not the batch's field): groups of [`LANES`] frames through
+/// [`extract_lanes`], the lanes it does not cover and the last frames one by one, in frame
+/// order.
 #[inline(always)]
 fn batch_loop<T: RealField + Copy>(
     sequence: Sequence,
-    rotations: &[Matrix3<T>],
-    translations: &[Vector3<T>],
-    options: &ExtractOptions<T>,
-    continuity: &mut Continuity<T>,
-    sink: &mut impl FnMut(usize, DualEulerExtraction<T>),
+    batch: ExtractBatch<'_, T, impl FnMut(usize, DualEulerExtraction<T>)>,
 ) -> Result<(), BatchError> {
+    let ExtractBatch {
+        rotations,
+        translations,
+        options,
+        continuity,
+        sink,
+        ..
+    } = batch;
+    // one frame: checked (finite, a rotation within the tolerance), re-orthonormalised when
+    // not exact to rounding, extracted
     let checked = |index: usize| {
-        extract_frame(
-            sequence,
-            &rotations[index],
-            &translations[index],
-            options,
-            options.tolerance,
-        )
-        .map_err(|error| BatchError::Frame { index, error })
+        let (rotation, t) = (&rotations[index], &translations[index]);
+        let error = |error| BatchError::Frame { index, error };
+        // one test for three: a NaN or infinity makes the sum non-finite (and so, rarely, does
+        // overflow of finite parts, which the exact test then clears)
+        if !(t.x + t.y + t.z).is_finite() && t.iter().any(|x| !x.is_finite()) {
+            return Err(error(RotationError::NotFinite));
+        }
+        let r = validate_rotation(rotation, options.tolerance).map_err(error)?;
+        Ok(extract_rigid(sequence, &r, t, options))
     };
     {
         let groups = rotations
@@ -891,25 +892,6 @@ impl<T: RealField + Copy> Continuity<T> {
         }
         e
     }
-}
-
-/// One frame of a batch: checked (finite, a rotation within `tolerance`), re-orthonormalised
-/// when not exact to rounding, extracted.
-#[inline(always)]
-fn extract_frame<T: RealField + Copy>(
-    sequence: Sequence,
-    rotation: &Matrix3<T>,
-    t: &Vector3<T>,
-    options: &ExtractOptions<T>,
-    tolerance: T,
-) -> Result<DualEulerExtraction<T>, RotationError> {
-    // one test for three: a NaN or infinity makes the sum non-finite (and so, rarely, does
-    // overflow of finite parts, which the exact test then clears)
-    if !(t.x + t.y + t.z).is_finite() && t.iter().any(|x| !x.is_finite()) {
-        return Err(RotationError::NotFinite);
-    }
-    let r = validate_rotation(rotation, tolerance)?;
-    Ok(extract_rigid(sequence, &r, t, options))
 }
 
 /// The dual entries `R + ε [t]× R` of [`LANES`] rigid motions, from their rotations (columns

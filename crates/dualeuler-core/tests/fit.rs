@@ -29,6 +29,13 @@ struct Case {
     rms: f64,
 }
 
+impl Case {
+    /// The batch fitter of the case's weighted reference cluster.
+    fn fitter(&self) -> FitReference<'_, f64> {
+        FitReference::new(&self.reference, Some(&self.weights), &FitOptions::default()).unwrap()
+    }
+}
+
 fn golden_cases() -> Vec<Case> {
     golden_fit::closed_form()
         .iter()
@@ -87,37 +94,21 @@ fn equals_numpy_svd_on_every_golden_cluster() {
 #[test]
 fn batch_equals_single_frame_on_golden_clusters() {
     for case in golden_cases() {
-        let fitter =
-            FitReference::new(&case.reference, Some(&case.weights), &FitOptions::default())
-                .unwrap();
+        let fitter = case.fitter();
         // three frames: the case, the reference itself, the case again
         let mut current = case.current.clone();
         current.extend_from_slice(&case.reference);
         current.extend_from_slice(&case.current);
         let m = case.reference.len();
-        let (mut rot, mut tr) = (vec![Matrix3::zeros(); 3], vec![Vector3::zeros(); 3]);
-        let (mut rms, mut status, mut res) =
-            (vec![0.0; 3], vec![FrameStatus::Valid; 3], vec![0.0; 3 * m]);
-        let summary = fitter
-            .fit_batch(
-                &current,
-                BatchOutput {
-                    rotations: &mut rot,
-                    translations: &mut tr,
-                    rms: &mut rms,
-                    status: &mut status,
-                    residuals: Some(&mut res),
-                },
-            )
-            .unwrap();
-        assert_eq!(summary.valid, 3);
+        let out = batch(&fitter, &current);
+        assert!(out.status.iter().all(|s| s.is_valid()), "{:?}", out.status);
         for n in [0, 2] {
-            assert_relative_eq!(rot[n], case.rotation, epsilon = EPS_GOLDEN);
-            assert_relative_eq!(rms[n], case.rms, epsilon = EPS_GOLDEN);
+            assert_relative_eq!(out.rot[n], case.rotation, epsilon = EPS_GOLDEN);
+            assert_relative_eq!(out.rms[n], case.rms, epsilon = EPS_GOLDEN);
         }
-        assert_relative_eq!(rot[1], Matrix3::identity(), epsilon = EPS_GOLDEN);
-        assert!(tr[1].norm() < EPS_GOLDEN * 100.0);
-        assert_eq!(res[..m], res[2 * m..]);
+        assert_relative_eq!(out.rot[1], Matrix3::identity(), epsilon = EPS_GOLDEN);
+        assert!(out.tr[1].norm() < EPS_GOLDEN * 100.0);
+        assert_eq!(out.res[..m], out.res[2 * m..]);
     }
 }
 
@@ -132,9 +123,7 @@ fn batch(fitter: &FitReference<'_, f64>, current: &[Vector3<f64>]) -> Outputs {
 #[test]
 fn batch_lanes_equal_numpy_svd_and_the_single_frame_fit() {
     for case in golden_cases() {
-        let fitter =
-            FitReference::new(&case.reference, Some(&case.weights), &FitOptions::default())
-                .unwrap();
+        let fitter = case.fitter();
         let m = case.reference.len();
         // 27 frames, three full groups of the vectorised kernel and a rest: the case, the
         // reference itself, the case with a missing marker, the case shifted, and one frame
@@ -303,7 +292,7 @@ fn too_few_markers() {
 }
 
 #[test]
-fn collinear_and_coincident_markers() {
+fn collinear_coincident_and_collapsed_markers() {
     let line: Vec<_> = (0..4)
         .map(|k| Vector3::new(1.0, 2.0, 3.0) * k as f64)
         .collect();
@@ -347,70 +336,54 @@ fn collinear_and_coincident_markers() {
         fit_unweighted(&reference, &current),
         Err(FitError::Collinear { .. })
     ));
-}
-
-#[test]
-fn degenerate_current_cloud() {
-    let reference = cube();
-    let current = vec![Vector3::new(1.0, 2.0, 3.0); 4];
-    assert!(matches!(
-        fit_unweighted(&reference, &current),
-        Err(FitError::Degenerate { .. })
-    ));
+    // a current cloud collapsed to one point
+    let collapsed = vec![Vector3::new(1.0, 2.0, 3.0); 4];
+    let degenerate = fit_unweighted(&cube(), &collapsed);
+    assert!(matches!(degenerate, Err(FitError::Degenerate { .. })));
 }
 
 #[test]
 fn bad_weights() {
     let reference = cube();
-    let o = FitOptions::default();
-    assert_eq!(
-        fit_frame(
-            &reference,
-            &reference,
-            Some(&[1.0, -1.0, 1.0, 1.0]),
-            None,
-            &o
+    let weights_and_errors: [(&[f64], FitError); 5] = [
+        (
+            &[1.0, -1.0, 1.0, 1.0],
+            FitError::NegativeWeight { index: 1 },
         ),
-        Err(FitError::NegativeWeight { index: 1 })
-    );
-    assert_eq!(
-        fit_frame(&reference, &reference, Some(&[0.0; 4]), None, &o),
-        Err(FitError::ZeroWeights)
-    );
-    assert_eq!(
-        fit_frame(
-            &reference,
-            &reference,
-            Some(&[1.0, 1.0, f64::NAN, 1.0]),
-            None,
-            &o
+        (&[0.0; 4], FitError::ZeroWeights),
+        (
+            &[1.0, 1.0, f64::NAN, 1.0],
+            FitError::NotFinite {
+                input: FitInput::Weights,
+                index: 2,
+            },
         ),
-        Err(FitError::NotFinite {
-            input: FitInput::Weights,
-            index: 2
-        })
-    );
-    assert_eq!(
-        fit_frame(
-            &reference,
-            &reference,
-            Some(&[1.0, 1.0, 1.0, f64::INFINITY]),
-            None,
-            &o
+        (
+            &[1.0, 1.0, 1.0, f64::INFINITY],
+            FitError::NotFinite {
+                input: FitInput::Weights,
+                index: 3,
+            },
         ),
-        Err(FitError::NotFinite {
-            input: FitInput::Weights,
-            index: 3
-        })
-    );
-    assert_eq!(
-        fit_frame(&reference, &reference, Some(&[1.0; 3]), None, &o),
-        Err(FitError::LengthMismatch {
-            input: FitInput::Weights,
-            expected: 4,
-            got: 3
-        })
-    );
+        (
+            &[1.0; 3],
+            FitError::LengthMismatch {
+                input: FitInput::Weights,
+                expected: 4,
+                got: 3,
+            },
+        ),
+    ];
+    for (weights, error) in weights_and_errors {
+        let fit = fit_frame(
+            &reference,
+            &reference,
+            Some(weights),
+            None,
+            &FitOptions::default(),
+        );
+        assert_eq!(fit, Err(error), "weights {weights:?}");
+    }
 }
 
 #[test]
