@@ -72,6 +72,10 @@ EXTREME = [
     ("div", 3 * TWO**-1040, TWO**-1035, TWO**-1036, TWO**-1037),
     ("div", "1e305", 0, "1e100", "1e105"),
     ("div", "0.3", "1.7", "-0.8", D),
+    # exp beyond the double range (e^800 = 2.7e347): inf + eps 0 at a zero dual part, inf + eps inf
+    # otherwise
+    ("exp", "800", 0, 0, 0),
+    ("exp", "800", "1.7", 0, 0),
     # reciprocal and negative power of a subnormal at a zero dual part: inf + eps 0
     ("recip", TWO**-1074, 0, 0, 0),
     ("powi-2", TWO**-1074, 0, 0, 0),

@@ -209,12 +209,13 @@ impl<T: RealField + Copy> Dual<T> {
         (self.real > T::zero()).then(|| self.sqrt())
     }
 
-    /// `exp(a + εb) = exp a + ε b exp a`.
+    /// `exp(a + εb) = exp a + ε b exp a`; where `exp a` overflows, a zero `b` keeps the dual
+    /// part 0 (no perturbation: IEEE's `0 · ∞` would be NaN).
     #[inline]
     #[must_use]
     pub fn exp(self) -> Self {
         let e = self.real.exp();
-        self.chain(e, e)
+        Self::new(e, product(self.dual, e))
     }
 
     /// `ln(a + εb) = ln a + ε b / a`.

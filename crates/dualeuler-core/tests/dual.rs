@@ -213,7 +213,7 @@ fn every_function_matches_mpmath_golden_values() {
         );
         rows += 1;
     }
-    assert_eq!(rows, 80);
+    assert_eq!(rows, 82);
 }
 
 #[test]
