@@ -13,8 +13,7 @@ use dualeuler::estimator::Estimator;
 use dualeuler::frames::{self, FrameSeries, NEARLY_PARALLEL_SINE};
 use dualeuler::jcs::JcsError;
 use dualeuler::joint::{
-    AMPLIFICATION_LIMIT, Culprit, JointError, JointOptions, broadcast_len, is_amplified,
-    joint_angles_each,
+    AMPLIFICATION_LIMIT, JointError, JointOptions, broadcast_len, is_amplified, joint_angles_each,
 };
 use dualeuler_core::{Axis, ExtractOptions};
 use nalgebra::{Matrix3, Vector3};
@@ -398,14 +397,7 @@ fn joint_error(error: &JointError) -> PyErr {
             sample,
             culprit,
             error,
-        } => {
-            let subject = match culprit {
-                Culprit::Proximal => "the proximal rotation",
-                Culprit::Distal => "the distal rotation",
-                Culprit::Relative => "the relative rotation R_p.T R_d",
-            };
-            error.to_py_err(&format!("{subject} at frame {sample}"))
-        }
+        } => error.to_py_err(&format!("{culprit} at frame {sample}")),
     }
 }
 
@@ -492,8 +484,11 @@ pub(crate) fn joint_angles_py(
     let settings = ExtractSettings {
         seq: conv.sequence,
         unit: AngleUnit::from_flag(degrees),
-        // joint_angles_each keeps the continuity and the lock threshold
-        options: ExtractOptions::default(),
+        options: ExtractOptions {
+            lock_threshold: options.lock_threshold,
+            continuous,
+            ..ExtractOptions::default()
+        },
     };
     let (result, written) = arrays.fill(&settings, |out| {
         let (mut amplified, mut invalid) = (0, 0);

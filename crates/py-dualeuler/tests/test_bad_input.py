@@ -165,7 +165,6 @@ SMOOTH_WORDS = {"x": ("column", "sample"), "cutoff": ("cut-off",), "rate": ("Nyq
 RESULT_WORDS = {"conditioning": ("must have shape",), "rms": ("must have shape",)}
 TRACK_WORDS = {"static_cluster": ("cluster",)}
 OPERAND = {"other": ("unsupported operand", "division")}
-JOINT_WORDS = {"proximal": ("relative rotation",), "distal": ("relative rotation",)}
 
 SPECS: list[Spec] = [
     Spec("compose", lambda a: dualeuler.compose(**a),
@@ -247,8 +246,7 @@ SPECS: list[Spec] = [
     Spec("joint_angles", lambda a: dualeuler.joint_angles(**a),
          const({"proximal": SEGMENT, "distal": DISTAL, "convention": "plug-in-gait-knee",
                 "side": "left", "degrees": True, "continuous": True, "lock_threshold": 1e-6}),
-         arrays=(("proximal", 0), ("proximal", 1), ("distal", 0), ("distal", 1)),
-         aliases=JOINT_WORDS),
+         arrays=(("proximal", 0), ("proximal", 1), ("distal", 0), ("distal", 1))),
     Spec("jcs", lambda a: dualeuler.jcs(**a),
          const({"proximal": SEGMENT, "distal": DISTAL, "e1": np.array([0.0, 0, 1]),
                 "e3": np.array([0.0, 1, 0]), "side": "right", "degrees": False}),
